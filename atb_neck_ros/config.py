@@ -1,0 +1,185 @@
+"""ROS 2 parameter YAML <-> model configuration, validated with one-line errors (SPEC §6).
+
+File shape (the node's own ``--params-file`` format; nested keys or dotted keys both work)::
+
+    atb_neck:
+      ros__parameters:
+        drive_topic: /chest/imu
+        onset_threshold: 19.6133          # m/s²
+        effects:
+          slip_joint: {enabled: true, k1: 8756.34, c1: 262.690}
+
+Keys: ``drive_topic``, ``measured_topic``, ``onset_threshold`` (m/s²), ``integration.max_step``
+(s), ``max_gap`` (s, node: reset after a longer drive gap), ``injury.tolerance_set``,
+``injury.warn_fraction``, ``segments.<neck_mass|neck_inertia|head_mass|head_inertia>`` (kg,
+kg·m²), and per effect ``effects.<name>.enabled`` plus its parameters. Parameters of an enabled
+effect that the file leaves out take the effect's typical value.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import yaml
+
+from .errors import UserError
+from .model import ModelSpec, check_spec
+from .model.effects import REGISTRY
+from .model.model import MAX_STEP, ONSET_THRESHOLD
+from .model.segments import L7
+
+NODE_NAME = "atb_neck"
+SEGMENT_KEYS = ("neck_mass", "neck_inertia", "head_mass", "head_inertia")
+SCALARS = {  # key -> (default, unit)
+    "onset_threshold": (ONSET_THRESHOLD, "m/s²"),
+    "integration.max_step": (MAX_STEP, "s"),
+    "max_gap": (0.05, "s"),
+    "injury.warn_fraction": (0.2, "1"),
+}
+STRINGS = {"drive_topic": "/seat/imu", "measured_topic": "/head/imu",
+           "injury.tolerance_set": "fmvss208_h3_50m"}
+
+
+@dataclass(frozen=True)
+class Config:
+    """A loaded config: the model spec, the topics, node settings and disabled effect values."""
+
+    spec: ModelSpec = field(default_factory=ModelSpec)
+    drive_topic: str = "/seat/imu"
+    measured_topic: str = "/head/imu"
+    max_gap: float = 0.05
+    tolerance_set: str = "fmvss208_h3_50m"
+    warn_fraction: float = 0.2
+    disabled: dict = field(default_factory=dict)     # effect -> params kept while disabled
+    source: str = "defaults"
+
+    def with_spec(self, spec: ModelSpec) -> "Config":
+        disabled = {k: v for k, v in self.disabled.items() if k not in spec.effects}
+        return replace(self, spec=spec, disabled=disabled)
+
+
+def flatten(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(flatten(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+def _number(key, v, unit):
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise UserError(f"{key}: {v!r} is not a finite number ({unit})")
+    return float(v)
+
+
+def from_params(flat: dict, source: str = "parameters") -> Config:
+    """Build a Config from flat dotted parameters (what the node and YAML files hold)."""
+    effects, disabled, segs = {}, {}, {}
+    scalars = {k: d for k, (d, _) in SCALARS.items()}
+    strings = dict(STRINGS)
+    per_effect: dict = {}
+    for key, v in flat.items():
+        if key in SCALARS:
+            scalars[key] = _number(key, v, SCALARS[key][1])
+        elif key in STRINGS:
+            if not isinstance(v, str) or not v:
+                raise UserError(f"{key}: {v!r} must be a non-empty string")
+            strings[key] = v
+        elif key.startswith("segments.") and key[9:] in SEGMENT_KEYS:
+            segs[key[9:]] = _number(key, v, "SI")
+        elif key.startswith("effects."):
+            parts = key.split(".")
+            if len(parts) != 3 or parts[1] not in REGISTRY:
+                raise UserError(f"{key}: unknown effect key (effects: {', '.join(REGISTRY)})")
+            per_effect.setdefault(parts[1], {})[parts[2]] = v
+        else:
+            raise UserError(f"{key}: unknown key in {source}")
+    for name, kv in per_effect.items():
+        eff = REGISTRY[name]
+        enabled = kv.pop("enabled", False)
+        if not isinstance(enabled, bool):
+            raise UserError(f"effects.{name}.enabled: {enabled!r} must be true or false")
+        params = eff.typical()
+        for pname, v in kv.items():
+            try:
+                p = eff.param(pname)
+            except KeyError:
+                raise UserError(f"effects.{name}.{pname}: unknown parameter (known: "
+                                f"{', '.join(q.name for q in eff.params)})") from None
+            params[pname] = _number(f"effects.{name}.{pname}", v, p.unit)
+        (effects if enabled else disabled)[name] = params
+    spec = ModelSpec(effects, scalars["onset_threshold"], scalars["integration.max_step"],
+                     replace(L7, **segs))
+    check_spec(spec)
+    for name, params in disabled.items():     # disabled values must be valid when enabled
+        check_spec(ModelSpec({**{r: REGISTRY[r].typical() for r in REGISTRY[name].requires},
+                              name: params}))
+    if not scalars["max_gap"] > 0:
+        raise UserError(f"max_gap: {scalars['max_gap']!r} s must be positive")
+    return Config(spec, strings["drive_topic"], strings["measured_topic"], scalars["max_gap"],
+                  strings["injury.tolerance_set"], scalars["injury.warn_fraction"], disabled,
+                  source)
+
+
+def load(path) -> Config:
+    """Load and validate a ROS 2 parameter YAML config; any problem -> one-line UserError."""
+    path = Path(path)
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise UserError(f"{path}: config file not found") from None
+    except (OSError, yaml.YAMLError) as e:
+        raise UserError(f"{path}: not a readable YAML file ({str(e).splitlines()[0]})") from None
+    if not isinstance(doc, dict) or len(doc) != 1:
+        raise UserError(f"{path}: expected one top-level node name (e.g. '{NODE_NAME}:')")
+    (node, body), = doc.items()
+    if node not in (NODE_NAME, "/**") or not isinstance(body, dict) or \
+            not isinstance(body.get("ros__parameters"), dict):
+        raise UserError(f"{path}: expected '{NODE_NAME}: ros__parameters: ...'")
+    try:
+        return from_params(flatten(body["ros__parameters"]), str(path))
+    except UserError as e:
+        raise UserError(f"{path}: {e}") from None
+
+
+def to_params(cfg: Config) -> dict:
+    """Flat dotted parameters of a config (every effect, enabled or not)."""
+    s = cfg.spec
+    flat = {"drive_topic": cfg.drive_topic, "measured_topic": cfg.measured_topic,
+            "onset_threshold": s.onset_threshold, "integration.max_step": s.max_step,
+            "max_gap": cfg.max_gap, "injury.tolerance_set": cfg.tolerance_set,
+            "injury.warn_fraction": cfg.warn_fraction}
+    for k in SEGMENT_KEYS:
+        flat[f"segments.{k}"] = getattr(s.segments, k)
+    for name, eff in REGISTRY.items():
+        on = name in s.effects
+        params = s.effects.get(name) or cfg.disabled.get(name) or eff.typical()
+        flat[f"effects.{name}.enabled"] = on
+        for p in eff.params:
+            flat[f"effects.{name}.{p.name}"] = float(params[p.name])
+    return flat
+
+
+def dump(cfg: Config, path, header: str = "") -> None:
+    """Write a config as ROS 2 parameter YAML (enabled effects and any kept disabled ones)."""
+    s = cfg.spec
+    effects = {}
+    for name in REGISTRY:
+        if name in s.effects:
+            effects[name] = {"enabled": True, **{k: float(v) for k, v in s.effects[name].items()}}
+        elif name in cfg.disabled:
+            effects[name] = {"enabled": False,
+                             **{k: float(v) for k, v in cfg.disabled[name].items()}}
+    body = {"drive_topic": cfg.drive_topic, "measured_topic": cfg.measured_topic,
+            "onset_threshold": float(s.onset_threshold),
+            "integration": {"max_step": float(s.max_step)}, "effects": effects}
+    if s.segments != L7:
+        body["segments"] = {k: float(getattr(s.segments, k)) for k in SEGMENT_KEYS}
+    text = yaml.safe_dump({NODE_NAME: {"ros__parameters": body}}, sort_keys=False)
+    lines = "".join(f"# {ln}\n" if ln else "#\n" for ln in header.splitlines())
+    Path(path).write_text(lines + text)

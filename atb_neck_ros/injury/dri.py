@@ -1,0 +1,86 @@
+"""Dynamic Response Index from the seat (SPEC §5; the AGARD/Stech–Payne spinal model).
+
+δ̈ + 2ζω·δ̇ + ω²·δ = z̈_seat with z̈_seat = f_seat,z − g, δ(0) = δ̇(0) = 0,
+ω = 52.9 rad/s, ζ = 0.224; DRI = ω²·max(δ)/g. The update is exact for a drive linear between
+samples (first-order hold through the matrix exponential), so the result does not depend on the
+sample rate; :class:`DRIFilter` is the streaming form and :func:`dri` loops it.
+"""
+
+import math
+
+import numpy as np
+from scipy.linalg import expm
+
+from ..model.segments import G
+
+OMEGA, ZETA = 52.9, 0.224
+
+
+class DRIFilter:
+    """Streaming DRI: ``step(t, f_seat_z)`` per sample; ``value`` = DRI so far (≥ 0 means
+    the running max of ω²δ/g)."""
+
+    def __init__(self, omega: float = OMEGA, zeta: float = ZETA):
+        self.omega, self.zeta = omega, zeta
+        self._cache = {}
+        self.reset()
+
+    def reset(self):
+        self._x = (0.0, 0.0)
+        self._t = self._u = None
+        self.delta_max = 0.0
+
+    @property
+    def value(self) -> float:
+        return self.omega ** 2 * self.delta_max / G
+
+    def _discrete(self, dt):
+        key = round(dt * 1e12)
+        m = self._cache.get(key)
+        if m is None:
+            w, z = self.omega, self.zeta
+            A = np.array([[0.0, 1.0], [-w * w, -2.0 * z * w]])
+            # augmented state (x, u, u̇): exact for u linear over the interval
+            big = np.zeros((4, 4))
+            big[:2, :2], big[1, 2], big[2, 3] = A, 1.0, 1.0
+            E = expm(big * dt)
+            Phi, G0, G1 = E[:2, :2], E[:2, 2], E[:2, 3] / dt
+            m = tuple(Phi.ravel()) + tuple(G0) + tuple(G1)
+            if len(self._cache) < 64:
+                self._cache[key] = m
+        return m
+
+    def step(self, t: float, f_seat_z: float) -> float:
+        u = f_seat_z - G
+        if self._t is not None:
+            dt = t - self._t
+            if dt > 0.0:
+                p00, p01, p10, p11, g0, g1, h0, h1 = self._discrete(dt)
+                du = u - self._u
+                x0, x1 = self._x
+                self._x = (p00 * x0 + p01 * x1 + g0 * self._u + h0 * du,
+                           p10 * x0 + p11 * x1 + g1 * self._u + h1 * du)
+                if self._x[0] > self.delta_max:
+                    self.delta_max = self._x[0]
+        self._t, self._u = t, u
+        return self.value
+
+
+def dri(t, f_seat_z, omega: float = OMEGA, zeta: float = ZETA):
+    """DRI of a seat record: t (s), f_seat_z specific force (m/s², +g at rest upright).
+
+    Returns (DRI, time of max δ in s, δ(t) array in m, running DRI array).
+    """
+    filt = DRIFilter(omega, zeta)
+    delta, running = np.empty(len(t)), np.empty(len(t))
+    for k, (tk, fk) in enumerate(zip(np.asarray(t, float).tolist(),
+                                     np.asarray(f_seat_z, float).tolist())):
+        running[k] = filt.step(tk, fk)
+        delta[k] = filt._x[0]
+    k = int(np.argmax(delta))
+    return filt.value, float(t[k]), delta, running
+
+
+def dri_step_theory(zeta: float = ZETA) -> float:
+    """DRI of a 1 G step: 1 + exp(−ζπ/√(1−ζ²)) (peak overshoot of a 2nd-order system)."""
+    return 1.0 + math.exp(-zeta * math.pi / math.sqrt(1.0 - zeta * zeta))

@@ -1,0 +1,93 @@
+"""The planar (sagittal x–z) three-segment chain: torso (driven), neck, head (SPEC §4).
+
+Generalised coordinates q = (s, θ1, θ2): slip of C7–T1 along the torso −z (compression
+positive), neck pitch at C7–T1, head pitch at the occipital condyle (OC). In the torso's
+non-rotating frame every body feels the apparent gravity −f_T (f_T the torso specific force),
+so  M(q)·q̈ + h(q, q̇) = Σ_i J_iᵀ(−m_i·f_T) + Q_joint.
+
+With R(φ)(x, z) = (x cos φ + z sin φ, −x sin φ + z cos φ) and P(x, z) = (z, −x)
+(so dR(φ)v/dφ = P·R(φ)v): p1 = (0, −s), neck CG = p1 + u, OC = p1 + w, head CG = OC + v,
+u = R(θ1)r_N, w = R(θ1)r_12, v = R(θ1+θ2)r_H. The Jacobians are J_N = [(0,−1), Pu, 0],
+J_H = [(0,−1), P(w+v), Pv], and J̇q̇ = −u·θ̇1² (neck), −w·θ̇1² − v·φ̇² (head), φ = θ1+θ2.
+Everything is scalar Python: three coordinates do not pay numpy's per-call overhead.
+"""
+
+from math import cos, sin
+
+
+def rotate(phi, x, z):
+    """R(φ)·(x, z): rotation about +y (positive φ tips +z toward +x, flexion)."""
+    c, s = cos(phi), sin(phi)
+    return x * c + z * s, -x * s + z * c
+
+
+def to_body(phi, x, z):
+    """Seat-frame vector expressed in a body frame pitched by φ: R(−φ)·(x, z)."""
+    c, s = cos(phi), sin(phi)
+    return x * c - z * s, x * s + z * c
+
+
+def chain_terms(seg, th1, th2, w1, wp, fx, fz):
+    """Mass matrix, velocity terms and apparent-gravity forces at one state.
+
+    Returns (M, h, g, geo): M as (M00, M01, M02, M11, M12, M22), h and g as 3-tuples,
+    geo = (w, v) the OC and OC→head-CG vectors in the torso frame. ``w1`` = θ̇1, ``wp`` = φ̇.
+    """
+    mN, IN, mH, IH = seg.neck_mass, seg.neck_inertia, seg.head_mass, seg.head_inertia
+    ux, uz = rotate(th1, *seg.c7t1_to_neck_cg)
+    wx, wz = rotate(th1, *seg.c7t1_to_oc)
+    vx, vz = rotate(th1 + th2, *seg.oc_to_head_cg)
+    ax, az = wx + vx, wz + vz                      # C7-T1 -> head CG
+    M = (mN + mH,
+         mN * ux + mH * ax,
+         mH * vx,
+         mN * (ux * ux + uz * uz) + mH * (ax * ax + az * az) + IN + IH,
+         mH * (ax * vx + az * vz) + IH,
+         mH * (vx * vx + vz * vz) + IH)
+    c = wx * vz - wz * vx
+    w1s, wps = w1 * w1, wp * wp
+    h = (mN * uz * w1s + mH * (wz * w1s + vz * wps),
+         -mH * c * (w1s - wps),
+         -mH * c * w1s)
+    g = ((mN + mH) * fz,
+         -mN * (uz * fx - ux * fz) - mH * (az * fx - ax * fz),
+         -mH * (vz * fx - vx * fz))
+    return M, h, g, (wx, wz, vx, vz)
+
+
+def solve_free(M, b, free):
+    """Solve the free-coordinate block M_ff·x = b_f; locked coordinates get 0.
+
+    ``free`` is a tuple of coordinate indices in increasing order.
+    """
+    M00, M01, M02, M11, M12, M22 = M
+    n = len(free)
+    if n == 0:
+        return 0.0, 0.0, 0.0
+    if n == 1:
+        i = free[0]
+        out = [0.0, 0.0, 0.0]
+        out[i] = b[i] / (M00, M11, M22)[i]
+        return tuple(out)
+    full = ((M00, M01, M02), (M01, M11, M12), (M02, M12, M22))
+    if n == 2:
+        i, j = free
+        a, bb, d = full[i][i], full[i][j], full[j][j]
+        det = a * d - bb * bb
+        xi = (d * b[i] - bb * b[j]) / det
+        xj = (a * b[j] - bb * b[i]) / det
+        out = [0.0, 0.0, 0.0]
+        out[i], out[j] = xi, xj
+        return tuple(out)
+    # 3x3 symmetric, Cramer's rule via cofactors
+    c00 = M11 * M22 - M12 * M12
+    c01 = M02 * M12 - M01 * M22
+    c02 = M01 * M12 - M02 * M11
+    c11 = M00 * M22 - M02 * M02
+    c12 = M01 * M02 - M00 * M12
+    c22 = M00 * M11 - M01 * M01
+    det = M00 * c00 + M01 * c01 + M02 * c02
+    b0, b1, b2 = b
+    return ((c00 * b0 + c01 * b1 + c02 * b2) / det,
+            (c01 * b0 + c11 * b1 + c12 * b2) / det,
+            (c02 * b0 + c12 * b1 + c22 * b2) / det)

@@ -1,0 +1,56 @@
+"""The ATB joint torque law shared by neck_pitch and head_pitch (thesis eqs 4-1..4-4).
+
+T = −sign(θ)·[S1|θ| + stop] − (V1·ω + V2·ω / max(|ω|, V3)),
+stop = 0 for |θ| ≤ S5, else (S2·e² + S3·e³)·(S4 if θ·ω < 0 else 1), e = |θ| − S5.
+S4 is the energy-dissipation factor applied while the joint unloads beyond the stop (eq 4-3).
+The law is discontinuous at θ·ω = 0 beyond the stop: integrate it with a fixed step.
+"""
+
+from .base import Effect, Param
+
+
+def atb_torque(theta, omega, S1, S2, S3, S4, S5, V1, V2, V3):
+    """ATB joint torque (N·m) for angle θ (rad) and rate ω (rad/s), eqs 4-1..4-4."""
+    a = abs(theta)
+    spring = S1 * a
+    if a > S5:
+        e = a - S5
+        stop = S2 * e * e + S3 * e * e * e
+        if theta * omega < 0.0:
+            stop *= S4
+        spring += stop
+    if theta < 0.0:
+        spring = -spring
+    elif theta == 0.0:
+        spring = 0.0
+    return -spring - (V1 * omega + V2 * omega / max(abs(omega), V3))
+
+
+PITCH_PARAMS = (
+    Param("S1", "N·m/rad", 971.043, 0.0, 3000.0, "linear spring coefficient"),
+    Param("S2", "N·m/rad²", 1854.54, 0.0, 2e4, "quadratic stop coefficient"),
+    Param("S3", "N·m/rad³", 0.0, 0.0, 2e4, "cubic stop coefficient"),
+    Param("S4", "1", 0.7, 0.0, 1.0, "energy-dissipation factor on unloading"),
+    Param("S5", "rad", 0.436332, 0.05, 1.5, "joint stop angle"),
+    Param("V1", "N·m·s/rad", 0.647362, 0.0, 20.0, "linear viscous coefficient"),
+    Param("V2", "N·m", 0.0, 0.0, 20.0, "Coulomb friction torque"),
+    Param("V3", "rad/s", 0.1, 0.01, 10.0, "rate at which full Coulomb friction applies"),
+)
+
+
+def pitch_effect(name, coordinate, where, reference):
+    """An ATB pitch joint at one articulation, freeing ``coordinate``."""
+
+    def _force(p):
+        k = tuple(p[q.name] for q in PITCH_PARAMS)
+        return coordinate, lambda th, om, t, t_on: atb_torque(th, om, *k)
+
+    return Effect(
+        name=name,
+        summary=f"pitch rotation at {where} with the ATB torque law",
+        reference=reference,
+        absent=f"{('s', 'θ1', 'θ2')[coordinate]} locked",
+        params=PITCH_PARAMS,
+        frees=coordinate,
+        force=_force,
+    )

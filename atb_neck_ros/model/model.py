@@ -1,0 +1,100 @@
+"""Model assembly: a set of enabled effects + segments -> a :class:`Model` the integrator steps.
+
+The builder reads only the effects' hooks (``frees``, ``force``, ``drive_filter``,
+``segments``); it knows nothing about any particular effect.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+from ..errors import UserError
+from .effects import REGISTRY
+from .effects.base import DriveFilter
+from .segments import G, L7, Segments
+
+ONSET_THRESHOLD = 2.0 * G      # m/s², SPEC §4
+MAX_STEP = 1.0e-3              # s; halving it changes the L7 head peak by < 1e-4 % (test/model)
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """What a config says about the model: enabled effects with all their parameters."""
+
+    effects: dict = field(default_factory=dict)      # name -> {param: value}
+    onset_threshold: float = ONSET_THRESHOLD         # m/s²
+    max_step: float = MAX_STEP                       # s
+    segments: Segments = L7
+
+    def with_effect(self, name: str, params: dict) -> "ModelSpec":
+        eff = dict(self.effects)
+        eff[name] = dict(params)
+        return ModelSpec(eff, self.onset_threshold, self.max_step, self.segments)
+
+    def without_effect(self, name: str) -> "ModelSpec":
+        eff = {k: v for k, v in self.effects.items() if k != name}
+        return ModelSpec(eff, self.onset_threshold, self.max_step, self.segments)
+
+
+@dataclass(frozen=True)
+class Model:
+    """A built model: free coordinates, generalised-force terms, drive filter, segments."""
+
+    spec: ModelSpec
+    segments: Segments
+    free: tuple
+    terms: tuple                  # per coordinate: tuple of term(x, x_rate, t, t_on)
+    drive_filter: Optional[DriveFilter]
+
+
+def check_spec(spec: ModelSpec) -> None:
+    """Raise UserError for an unknown effect, a missing prerequisite or an out-of-bounds value."""
+    for name, params in spec.effects.items():
+        eff = REGISTRY.get(name)
+        if eff is None:
+            raise UserError(f"effects.{name}: unknown effect (known: {', '.join(REGISTRY)})")
+        for req in eff.requires:
+            if req not in spec.effects:
+                raise UserError(f"effects.{name}: needs effect '{req}' enabled")
+        for p in eff.params:
+            if p.name not in params:
+                raise UserError(f"effects.{name}.{p.name}: missing value ({p.unit})")
+            v = params[p.name]
+            if not isinstance(v, (int, float)) or v != v or v in (float("inf"), float("-inf")):
+                raise UserError(f"effects.{name}.{p.name}: {v!r} is not a finite number")
+            if not p.lower <= v <= p.upper:
+                raise UserError(f"effects.{name}.{p.name}: {v:g} {p.unit} is outside "
+                                f"[{p.lower:g}, {p.upper:g}] {p.unit}")
+        extra = set(params) - {p.name for p in eff.params}
+        if extra:
+            raise UserError(f"effects.{name}.{sorted(extra)[0]}: unknown parameter")
+    if not spec.onset_threshold > 0:
+        raise UserError(f"onset_threshold: {spec.onset_threshold!r} m/s² must be positive")
+    if not 1e-6 <= spec.max_step <= 0.01:
+        raise UserError(f"integration.max_step: {spec.max_step!r} s outside [1e-6, 0.01] s")
+    s = spec.segments
+    for key in ("neck_mass", "neck_inertia", "head_mass", "head_inertia"):
+        if not getattr(s, key) > 0:
+            raise UserError(f"segments.{key}: {getattr(s, key)!r} must be positive")
+
+
+def build(spec: ModelSpec) -> Model:
+    """Assemble the model the integrator steps (SPEC §4.2 hooks), after :func:`check_spec`."""
+    check_spec(spec)
+    seg = spec.segments
+    free, terms, dfilter = set(), ([], [], []), None
+    for name in REGISTRY:                       # registry order: deterministic assembly
+        if name not in spec.effects:
+            continue
+        eff, p = REGISTRY[name], spec.effects[name]
+        if eff.segments is not None:
+            seg = eff.segments(p, seg)
+        if eff.frees is not None:
+            free.add(eff.frees)
+        if eff.force is not None:
+            i, term = eff.force(p)
+            terms[i].append(term)
+        if eff.drive_filter is not None:
+            dfilter = eff.drive_filter(p)
+    return Model(spec, seg, tuple(sorted(free)), tuple(tuple(t) for t in terms), dfilter)

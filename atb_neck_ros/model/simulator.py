@@ -1,0 +1,286 @@
+"""Initial state, onset detection and fixed-step integration; one step for node and batch.
+
+* Initial state: static equilibrium under the first drive sample (q̇ = 0), root solve from
+  q = 0 (SPEC §4); free fall gives q = 0.
+* Onset t_on: first time the drive specific-force magnitude |f| (all three axes) exceeds
+  ``onset_threshold``, linearly interpolated between samples (SPEC §4).
+* Integration: the drive is linearly interpolated inside each sample interval and integrated
+  with classical RK4 in ``ceil(dt / max_step)`` equal substeps (the ATB torque law is
+  discontinuous, so no adaptive stepping).
+
+:class:`Simulator` is the streaming API (``reset``, then ``step`` once per drive sample, what the
+node calls); :func:`simulate` is the batch API, a loop over the same ``step``.
+"""
+
+from __future__ import annotations
+
+import math
+from operator import itemgetter
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import root
+
+from ..errors import UserError
+from .chain import chain_terms, rotate, solve_free, to_body
+from .effects.active_muscle import activation
+from .model import Model
+
+OUTPUT_FIELDS = (
+    "t",            # s, drive sample stamp
+    "slip",         # m, C7-T1 compression s
+    "slip_rate",    # m/s
+    "slip_force",   # N, compressive load carried by the C7-T1 joint (+ = compression)
+    "theta1", "theta1_rate", "torque1",     # rad, rad/s, N·m (generalised force of joint)
+    "theta2", "theta2_rate", "torque2",
+    "head_pitch", "head_rate",              # rad, rad/s (θ1 + θ2)
+    "head_fx", "head_fz",                   # m/s², specific force at head IMU point, head frame
+    "neck_fx", "neck_fz", "neck_my",        # N, N, N·m: head on neck at OC, head frame
+    "torso_fx", "torso_fz",                 # m/s², torso specific force f_T (after filter)
+    "head_dx", "head_dz",                   # m, head IMU point displacement rel. torso, seat frame
+    "torso_dz",                             # m, torso displacement relative to the seat (up +)
+    "activation",                           # 1, muscle activation a(t)
+)
+FIELD = {name: i for i, name in enumerate(OUTPUT_FIELDS)}
+
+
+class Simulator:
+    """Streaming model: :meth:`reset`, then :meth:`step` once per drive sample."""
+
+    def __init__(self, model: Model, general: bool = False):
+        self.model = model
+        seg, free, terms, filt = model.segments, model.free, model.terms, model.drive_filter
+        t_s, t_1, t_2 = terms
+        n = len(free)
+        self._nf = filt.n_states if filt else 0
+        # The integrated state holds only what moves: (q_free, q̇_free, filter states).
+        # ``expand`` maps it (+ a trailing 0.0) to the full (q0, q1, q2, q̇0, q̇1, q̇2).
+        where = {i: k for k, i in enumerate(free)}
+        expand = itemgetter(*[where.get(i, -1) for i in range(3)],
+                            *[n + where[i] if i in where else -1 for i in range(3)])
+        pick = (lambda a: (a[free[0]],)) if n == 1 else (itemgetter(*free) if n else
+                                                           (lambda a: ()))
+        pad = (0.0,)
+
+        def joint(q0, q1, q2, v0, v1, v2, t, t_on):
+            Q0 = 0.0
+            for f in t_s:
+                Q0 += f(q0, v0, t, t_on)
+            Q1 = 0.0
+            for f in t_1:
+                Q1 += f(q1, v1, t, t_on)
+            Q2 = 0.0
+            for f in t_2:
+                Q2 += f(q2, v2, t, t_on)
+            return Q0, Q1, Q2
+
+        if free and max(free) >= 1:
+            def terms_at(q1, q2, v1, wp, fx, fz):
+                return chain_terms(seg, q1, q2, v1, wp, fx, fz)
+        else:
+            # angles locked at zero: M is constant, h = 0 and g is linear in f_T, so
+            # evaluate the chain once (the same chain_terms) instead of at every stage
+            M_c, _, gx, geo_c = chain_terms(seg, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0)
+            gz = chain_terms(seg, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)[2]
+            zero = (0.0, 0.0, 0.0)
+
+            def terms_at(q1, q2, v1, wp, fx, fz):
+                return M_c, zero, (gx[0] * fx + gz[0] * fz, gx[1] * fx + gz[1] * fz,
+                                   gx[2] * fx + gz[2] * fz), geo_c
+
+        if filt:
+            f_torso, f_rate, i_f = filt.torso, filt.rate, 2 * n
+
+            def torso(x, fx, fz):
+                return f_torso(x[i_f:], fx, fz)
+        else:
+            def torso(x, fx, fz):
+                return fx, fz
+
+        slip_terms = t_s
+        if free == (0,) and not filt and len(slip_terms) <= 3:
+            # Kernel for the thesis's model (iii) shape: slip only, angles locked, no filter.
+            # The same equations as the general rate below with M, g constant and a 1×1
+            # solve, written out because this shape runs in every fit (test/model checks
+            # it against the general kernel).
+            inv_m, g_x, g_z = 1.0 / M_c[0], gx[0], gz[0]
+            f1, f2, f3 = (tuple(slip_terms) + (lambda *a: 0.0,) * 3)[:3]
+
+            def rate_slip(t, x, fx, fz, t_on):
+                s_, v_ = x
+                return v_, (g_x * fx + g_z * fz + f1(s_, v_, t, t_on) + f2(s_, v_, t, t_on)
+                            + f3(s_, v_, t, t_on)) * inv_m
+
+        def rate(t, x, fx, fz, t_on):
+            q0, q1, q2, v0, v1, v2 = expand(x + pad)
+            fTx, fTz = torso(x, fx, fz)
+            M, h, g, _ = terms_at(q1, q2, v1, v1 + v2, fTx, fTz)
+            Q0, Q1, Q2 = joint(q0, q1, q2, v0, v1, v2, t, t_on)
+            a = pick(solve_free(M, (g[0] + Q0 - h[0], g[1] + Q1 - h[1], g[2] + Q2 - h[2]),
+                                free))
+            if filt:
+                return x[n:2 * n] + a + tuple(f_rate(x[i_f:], fx, fz))
+            return x[n:2 * n] + a
+
+        angles_free = bool(free) and max(free) >= 1
+        r_imu, r_oc = seg.oc_to_head_imu, seg.c7t1_to_oc
+        mH, IH = seg.head_mass, seg.head_inertia
+        muscle = model.spec.effects.get("active_muscle")
+        i_u = 2 * n
+
+        def output_row(t, x, fx, fz, t_on):
+            q0, q1, q2, v0, v1, v2 = expand(x + pad)
+            fTx, fTz = torso(x, fx, fz)
+            wp = v1 + v2
+            M, h, g, (wx, wz, vx, vz) = terms_at(q1, q2, v1, wp, fTx, fTz)
+            Q0, Q1, Q2 = joint(q0, q1, q2, v0, v1, v2, t, t_on)
+            a0, a1, a2 = solve_free(M, (g[0] + Q0 - h[0], g[1] + Q1 - h[1], g[2] + Q2 - h[2]),
+                                    free)
+            M00, M01, M02, M11, M12, M22 = M
+            # generalised force each joint transmits (the law, or the constraint when locked)
+            j0 = M00 * a0 + M01 * a1 + M02 * a2 + h[0] - g[0]
+            j1 = M01 * a0 + M11 * a1 + M12 * a2 + h[1] - g[1]
+            j2 = M02 * a0 + M12 * a1 + M22 * a2 + h[2] - g[2]
+            phi, phi_dd = q1 + q2, a1 + a2
+            w1s, wps = v1 * v1, wp * wp
+            ix, iz = rotate(phi, *r_imu) if angles_free else r_imu
+            # acceleration relative to the torso of the points OC + (ix, iz), OC + (vx, vz)
+            ax = wz * a1 + iz * phi_dd - wx * w1s - ix * wps
+            az = -a0 - wx * a1 - ix * phi_dd - wz * w1s - iz * wps
+            cx = wz * a1 + vz * phi_dd - wx * w1s - vx * wps
+            cz = -a0 - wx * a1 - vx * phi_dd - wz * w1s - vz * wps
+            Fx, Fz = mH * (fTx + cx), mH * (fTz + cz)          # neck on head, seat frame
+            M_nh = IH * phi_dd + (vz * Fx - vx * Fz)
+            if angles_free:
+                head_fx, head_fz = to_body(phi, fTx + ax, fTz + az)
+                neck_fx, neck_fz = to_body(phi, -Fx, -Fz)
+            else:
+                head_fx, head_fz, neck_fx, neck_fz = fTx + ax, fTz + az, -Fx, -Fz
+            # ü = f_drive - f_T = a_seat - a_torso, so torso - seat = -(u - u(0))
+            torso_dz = self._u0 - x[i_u] if filt else 0.0
+            act = activation(t, t_on, muscle["t_delay"], muscle["tau"]) if muscle else 0.0
+            return (t, q0, v0, -j0, q1, v1, j1, q2, v2, j2, phi, wp, head_fx, head_fz,
+                    neck_fx, neck_fz, -M_nh, fTx, fTz,
+                    wx + ix - r_oc[0] - r_imu[0], -q0 + wz + iz - r_oc[1] - r_imu[1],
+                    torso_dz, act)
+
+        self._output_row = output_row
+        self._joint, self._torso, self._terms = joint, torso, terms_at
+        self._rate = rate_slip if (free == (0,) and not filt and len(slip_terms) <= 3
+                                   and not general) else rate
+        self._expand = lambda x: expand(x + pad)
+        self.reset()
+
+    # -- streaming API --------------------------------------------------------------------
+    def reset(self) -> None:
+        """Forget the state: the next sample re-initialises at static equilibrium."""
+        self._x = None
+        self._t = self._fx = self._fz = self._mag = None
+        self.t_on = None
+
+    @property
+    def started(self) -> bool:
+        return self._x is not None
+
+    def step(self, t: float, fx: float, fy: float, fz: float) -> tuple:
+        """Advance to drive sample (t s, specific force (fx, fy, fz) m/s², seat frame).
+
+        Returns one output row in the order of ``OUTPUT_FIELDS``. The first sample after a
+        reset initialises at static equilibrium and returns the state there.
+        """
+        mag = math.sqrt(fx * fx + fy * fy + fz * fz)
+        thr = self.model.spec.onset_threshold
+        if self._x is None:
+            self._x = self._equilibrium(t, fx, fz)
+            if mag > thr:
+                self.t_on = t
+        else:
+            t0 = self._t
+            dt = t - t0
+            if not dt > 0.0:
+                raise ValueError(f"drive stamps must increase (got {t!r} after {t0!r})")
+            if self.t_on is None and mag > thr:
+                m0 = self._mag
+                self.t_on = t0 + dt * (thr - m0) / (mag - m0)
+            self._x = self._integrate(t0, dt, self._x, self._fx, self._fz, fx, fz)
+        self._t, self._fx, self._fz, self._mag = t, fx, fz, mag
+        return self._outputs(t, self._x, fx, fz)
+
+    # -- internals ------------------------------------------------------------------------
+    def _integrate(self, t0, dt, x, fx0, fz0, fx1, fz1):
+        n = max(1, math.ceil(dt / self.model.spec.max_step - 1e-9))
+        h = dt / n
+        rate, t_on = self._rate, self.t_on
+        gx, gz = (fx1 - fx0) / dt, (fz1 - fz0) / dt
+        for k in range(n):
+            ta = k * h
+            tm, tb = ta + 0.5 * h, ta + h
+            xa = t0 + ta
+            k1 = rate(xa, x, fx0 + gx * ta, fz0 + gz * ta, t_on)
+            x2 = tuple(a + 0.5 * h * b for a, b in zip(x, k1))
+            k2 = rate(t0 + tm, x2, fx0 + gx * tm, fz0 + gz * tm, t_on)
+            x3 = tuple(a + 0.5 * h * b for a, b in zip(x, k2))
+            k3 = rate(t0 + tm, x3, fx0 + gx * tm, fz0 + gz * tm, t_on)
+            x4 = tuple(a + h * b for a, b in zip(x, k3))
+            k4 = rate(t0 + tb, x4, fx0 + gx * tb, fz0 + gz * tb, t_on)
+            h6 = h / 6.0
+            x = tuple(a + h6 * (b + 2.0 * c + 2.0 * d + e)
+                      for a, b, c, d, e in zip(x, k1, k2, k3, k4))
+        return x
+
+    def _equilibrium(self, t, fx, fz):
+        model = self.model
+        filt = model.drive_filter
+        xf = tuple(filt.init(fx, fz)) if filt else ()
+        self._u0 = xf[0] if filt else 0.0
+        free = model.free
+        if not free:
+            return xf
+
+        def residual(qf):
+            q = [0.0, 0.0, 0.0]
+            for i, v in zip(free, qf):
+                q[i] = float(v)
+            fTx, fTz = self._torso((0.0,) * (2 * len(free)) + xf, fx, fz)
+            _, _, g, _ = self._terms(q[1], q[2], 0.0, 0.0, fTx, fTz)
+            Q = self._joint(q[0], q[1], q[2], 0.0, 0.0, 0.0, t, None)
+            return [g[i] + Q[i] for i in free]
+
+        sol = root(residual, np.zeros(len(free)), method="hybr")
+        if not sol.success or not np.all(np.abs(residual(sol.x)) < 1e-6 * (1 + abs(fz))):
+            raise UserError("no static equilibrium found under the first drive sample "
+                            f"({fx:.3g}, {fz:.3g}) m/s²: {sol.message}")
+        return tuple(float(v) for v in sol.x) + (0.0,) * len(free) + xf
+
+    def _outputs(self, t, x, fx, fz):
+        return self._output_row(t, x, fx, fz, self.t_on)
+
+@dataclass
+class Result:
+    """Batch output: ``data[:, FIELD[name]]``; attribute access by output name."""
+
+    data: np.ndarray
+    t_on: float | None
+
+    def __getattr__(self, name):
+        try:
+            return self.data[:, FIELD[name]]
+        except KeyError:
+            raise AttributeError(name) from None
+
+
+def simulate(model: Model, t: np.ndarray, f: np.ndarray) -> Result:
+    """Batch API: run ``model`` over drive stamps ``t`` (s) and specific force ``f`` (N×3, m/s²).
+
+    A loop over :meth:`Simulator.step`, so batch and node results are the same numbers.
+    """
+    sim = Simulator(model)
+    t = np.asarray(t, float)
+    f = np.asarray(f, float)
+    if len(t) == 0:
+        raise UserError("the drive has no samples")
+    out = np.empty((len(t), len(OUTPUT_FIELDS)))
+    step = sim.step
+    for k, (tk, (fx, fy, fz)) in enumerate(zip(t.tolist(), f.tolist())):
+        out[k] = step(tk, fx, fy, fz)
+    return Result(out, sim.t_on)
