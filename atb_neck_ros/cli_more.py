@@ -1,5 +1,79 @@
 """Subcommands added by later capabilities (kept out of cli.py so each stays small)."""
 
+from pathlib import Path
+
+
+def cmd_make_bags(a) -> int:
+    from .synth.bags import make_all
+    root = Path(a.root)
+    path = make_all(root, calibrate=a.calibrate)
+    print(f"wrote {path} and {root / 'test' / 'data' / 'hidden'}")
+    return 0
+
+
+def cmd_play(a) -> int:
+    from .ros import player
+    return player.main(a)
+
+
+def cmd_record(a) -> int:
+    if not a.topics and not a.all:
+        from .errors import UserError
+        raise UserError("record: name topics or pass --all")
+    from .ros import recorder
+    return recorder.main(a)
+
+
+def cmd_run(a) -> int:
+    import sys
+    from .ros import node
+    return node.main(sys.argv[sys.argv.index("run") + 1:] if "run" in sys.argv else None)
+
+
+def cmd_replay(a) -> int:
+    import json
+    from . import bagio
+    from .ros.replay import replay, summarize_recording
+    out, codes = replay(a.bag, a.config, a.output, a.rate)
+    s = summarize_recording(out, bagio.read_bag(a.bag).t_zero)
+    s["exit_codes"] = codes
+    prov = bagio.read_bag(a.bag).custom.get("provenance")
+    if prov:
+        s["provenance"] = prov
+    print(json.dumps(s, indent=2))
+    return 0 if all(c == 0 for c in codes.values()) else 1
+
 
 def add_commands(sub) -> None:
-    return None
+    s = sub.add_parser("play", help="publish a bag's messages on their timestamps")
+    s.add_argument("bag")
+    s.add_argument("--rate", type=float, default=1.0)
+    s.add_argument("--loop", action="store_true")
+    s.add_argument("--topics", nargs="*")
+    s.add_argument("--remap", nargs="*", metavar="OLD:=NEW")
+    s.add_argument("--start-offset", type=float, default=0.0, help="s into the bag")
+    s.add_argument("--delay", type=float, default=0.0, help="s to wait before playing")
+    s.add_argument("--clock", action="store_true", help="publish /clock from bag time")
+    s.add_argument("--wait-timeout", type=float, default=5.0, help="s to wait for subscribers")
+    s.set_defaults(func=cmd_play)
+    s = sub.add_parser("record", help="record topics to a rosbag2 MCAP bag")
+    s.add_argument("-o", "--output", required=True)
+    s.add_argument("topics", nargs="*")
+    s.add_argument("--all", action="store_true")
+    s.set_defaults(func=cmd_record)
+    s = sub.add_parser("replay", help="node + recorder + player on an isolated domain")
+    s.add_argument("bag")
+    s.add_argument("--config", required=True)
+    s.add_argument("-o", "--output", required=True)
+    s.add_argument("--rate", type=float, default=1.0)
+    s.set_defaults(func=cmd_replay)
+    s = sub.add_parser("run", help="run head_neck_node (ROS args after 'run')")
+    s.add_argument("ros_args", nargs="*")
+    s.set_defaults(func=cmd_run)
+
+    s = sub.add_parser("make-bags", help="regenerate the L7 reconstruction and the hidden-effect "
+                       "test bags (deterministic, seeded)")
+    s.add_argument("--root", default=".", help="package source root (default: .)")
+    s.add_argument("--calibrate", action="store_true",
+                   help="re-fit the reconstruction to the thesis numbers first (slow)")
+    s.set_defaults(func=cmd_make_bags)

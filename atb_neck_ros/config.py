@@ -183,3 +183,23 @@ def dump(cfg: Config, path, header: str = "") -> None:
     text = yaml.safe_dump({NODE_NAME: {"ros__parameters": body}}, sort_keys=False)
     lines = "".join(f"# {ln}\n" if ln else "#\n" for ln in header.splitlines())
     Path(path).write_text(lines + text)
+
+
+def default_config() -> Config:
+    """The node's defaults: thesis model (iii) values, driven from /seat/imu."""
+    return Config(spec=ModelSpec({"slip_joint": {"k1": 8756.34, "c1": 262.690},
+                                  "slip_hardening": {"k2": 689476.0}}), source="defaults")
+
+
+def describe(key: str) -> str:
+    """Parameter description for the node's descriptors: unit, bounds, meaning."""
+    if key.startswith("effects."):
+        _, name, pname = key.split(".")
+        eff = REGISTRY[name]
+        if pname == "enabled":
+            return f"enable {name}: {eff.summary} (absent: {eff.absent}; {eff.reference})"
+        p = eff.param(pname)
+        return f"{p.meaning} [{p.unit}], range {p.lower:g}..{p.upper:g}"
+    if key in SCALARS:
+        return f"[{SCALARS[key][1]}]"
+    return key

@@ -1,7 +1,9 @@
 """Initial state, onset detection and fixed-step integration; one step for node and batch.
 
-* Initial state: static equilibrium under the first drive sample (q̇ = 0), root solve from
-  q = 0 (SPEC §4); free fall gives q = 0.
+* Initial state: static equilibrium under the first drive sample (q̇ = 0), root solve
+  (MINPACK hybr) from q = 0 (SPEC §4); free fall gives q = 0. Where that solve finds no root
+  (zero joint stiffness with a forward force: thesis model i), our reading is a gradient-flow
+  relaxation from q = 0 to the nearest stable equilibrium, polished by the same solve.
 * Onset t_on: first time the drive specific-force magnitude |f| (all three axes) exceeds
   ``onset_threshold``, linearly interpolated between samples (SPEC §4).
 * Integration: the drive is linearly interpolated inside each sample interval and integrated
@@ -19,12 +21,15 @@ from operator import itemgetter
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.integrate import solve_ivp
 from scipy.optimize import root
 
 from ..errors import UserError
 from .chain import chain_terms, rotate, solve_free, to_body
 from .effects.active_muscle import activation
 from .model import Model
+
+M_TOTAL_HINT = 7.0   # kg, mobility scale of the slip in the equilibrium relaxation
 
 OUTPUT_FIELDS = (
     "t",            # s, drive sample stamp
@@ -246,10 +251,19 @@ class Simulator:
             Q = self._joint(q[0], q[1], q[2], 0.0, 0.0, 0.0, t, None)
             return [g[i] + Q[i] for i in free]
 
+        tol = 1e-6 * (1 + abs(fx) + abs(fz))
         sol = root(residual, np.zeros(len(free)), method="hybr")
-        if not sol.success or not np.all(np.abs(residual(sol.x)) < 1e-6 * (1 + abs(fz))):
-            raise UserError("no static equilibrium found under the first drive sample "
-                            f"({fx:.3g}, {fz:.3g}) m/s²: {sol.message}")
+        if not sol.success or not np.all(np.abs(residual(sol.x)) < tol):
+            # No root reachable from q = 0 (e.g. zero joint stiffness, thesis model i, with a
+            # forward specific force): relax along the generalised force (a gradient flow of
+            # the potential, so it ends in a stable equilibrium), then polish with the solve.
+            mobility = 1.0 / np.array([(M_TOTAL_HINT, 0.05, 0.05)[i] for i in free])
+            flow = solve_ivp(lambda _, q: mobility * np.array(residual(q)), (0.0, 50.0),
+                             np.zeros(len(free)), method="LSODA", rtol=1e-8, atol=1e-10)
+            sol = root(residual, flow.y[:, -1], method="hybr")
+            if not sol.success or not np.all(np.abs(residual(sol.x)) < tol):
+                raise UserError("no static equilibrium found under the first drive sample "
+                                f"({fx:.3g}, {fz:.3g}) m/s²: {sol.message}")
         return tuple(float(v) for v in sol.x) + (0.0,) * len(free) + xf
 
     def _outputs(self, t, x, fx, fz):

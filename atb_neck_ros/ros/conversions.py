@@ -1,0 +1,55 @@
+"""rclpy messages <-> plain numbers (the field layout comes from atb_neck_ros.messages)."""
+
+from geometry_msgs.msg import WrenchStamped
+from sensor_msgs.msg import Imu, JointState
+
+
+def _vec(v, xyz):
+    v.x, v.y, v.z = float(xyz[0]), float(xyz[1]), float(xyz[2])
+
+
+def imu(stamp, fields):
+    lin, ang, quat = fields
+    m = Imu()
+    m.header.stamp, m.header.frame_id = stamp, "head"
+    _vec(m.linear_acceleration, lin)
+    _vec(m.angular_velocity, ang)
+    m.orientation.x, m.orientation.y, m.orientation.z, m.orientation.w = map(float, quat)
+    m.linear_acceleration_covariance[0] = -1.0      # REP-145: not provided
+    m.angular_velocity_covariance[0] = -1.0
+    return m
+
+
+def joint_state(stamp, fields):
+    names, pos, vel, eff = fields
+    m = JointState()
+    m.header.stamp = stamp
+    m.name = list(names)
+    m.position, m.velocity, m.effort = ([float(x) for x in a] for a in (pos, vel, eff))
+    return m
+
+
+def wrench(stamp, fields, frame="head"):
+    force, torque = fields
+    m = WrenchStamped()
+    m.header.stamp, m.header.frame_id = stamp, frame
+    _vec(m.wrench.force, force)
+    _vec(m.wrench.torque, torque)
+    return m
+
+
+def stamp_s(msg) -> float:
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
+def stamp_ns(msg) -> int:
+    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+
+def dds_env(domain_id: int) -> dict:
+    """Environment for a child process that talks DDS on loopback only."""
+    import os
+    env = dict(os.environ)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["ROS_DOMAIN_ID"] = str(domain_id)
+    return env

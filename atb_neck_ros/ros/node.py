@@ -1,0 +1,236 @@
+"""head_neck_node: steps the head/neck model once per drive sample, on the sample's stamp.
+
+Subscribes the drive (``drive_topic``, default /seat/imu, best-effort QoS so both sensor-data
+and reliable publishers match) and the measured head IMU; publishes predicted/head/imu,
+predicted/neck/joint_states, predicted/neck/load, predicted/injury/margin (and
+predicted/head/residual when measurements arrive), RELIABLE depth 1000, each stamped with the
+drive sample's stamp; /diagnostics at 2 Hz. Physics, injury and error figures all come from
+the pure-Python core. Executor: SingleThreadedExecutor (EventsExecutor is not proven here).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import WrenchStamped
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Imu, JointState
+
+from .. import config as cfgmod
+from ..analysis.live import RunningError
+from ..errors import UserError
+from ..injury import DRIFilter, margins, nij, tolerance_set
+from ..messages import predicted_fields
+from ..model import build
+from ..model.simulator import FIELD, Simulator
+from . import conversions as conv
+
+DRIVE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT,
+                       history=HistoryPolicy.KEEP_LAST)
+OUT_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                     history=HistoryPolicy.KEEP_LAST)
+LIMIT = 1e6          # |specific force| above this (m/s², ~1e5 G) is not a measurement
+
+
+class HeadNeckNode(Node):
+    def __init__(self):
+        super().__init__(cfgmod.NODE_NAME)
+        defaults = cfgmod.to_params(cfgmod.default_config())
+        for key, value in defaults.items():
+            self.declare_parameter(key, value, ParameterDescriptor(
+                dynamic_typing=True, description=cfgmod.describe(key)))
+        self.cfg = cfgmod.from_params(self._params(), "node parameters")   # UserError: exit 2
+        self._install(self.cfg)
+        self.add_on_set_parameters_callback(self._on_set)
+        self.sub_drive = self.create_subscription(Imu, self.cfg.drive_topic.lstrip("/"),
+                                                  self._on_drive, DRIVE_QOS)
+        self.sub_meas = self.create_subscription(Imu, self.cfg.measured_topic.lstrip("/"),
+                                                 self._on_measured, DRIVE_QOS)
+        self.pub_imu = self.create_publisher(Imu, "predicted/head/imu", OUT_QOS)
+        self.pub_joint = self.create_publisher(JointState, "predicted/neck/joint_states", OUT_QOS)
+        self.pub_load = self.create_publisher(WrenchStamped, "predicted/neck/load", OUT_QOS)
+        self.pub_margin = self.create_publisher(WrenchStamped, "predicted/injury/margin", OUT_QOS)
+        self.pub_resid = self.create_publisher(Imu, "predicted/head/residual", OUT_QOS)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.received = self.rejected = self.dropped = self.resets = 0
+        self.step_times = []
+        self.state, self.last_event = "waiting for drive", ""
+        self.create_timer(0.5, self._publish_diagnostics)
+        self.get_logger().info(f"driving from {self.cfg.drive_topic}; effects: "
+                               f"{', '.join(self.cfg.spec.effects) or 'none'}")
+
+    # -- configuration -------------------------------------------------------------------
+    def _params(self, changes=()):
+        flat = {name: p.value for name, p in self._parameters.items()
+                if name != "use_sim_time"}
+        for p in changes:
+            flat[p.name] = p.value
+        return flat
+
+    def _install(self, cfg):
+        self.cfg = cfg
+        self.sim = Simulator(build(cfg.spec))
+        self.tol = tolerance_set(cfg.tolerance_set)
+        self.dri = DRIFilter()
+        self.errors = RunningError()
+        self.last_t = None
+        self.dt_nominal = None
+        self.pending = None
+
+    def _on_set(self, params):
+        if any(p.name in ("drive_topic", "measured_topic") for p in params):
+            return SetParametersResult(successful=False,
+                                       reason="topics are fixed at start-up (remap instead)")
+        try:
+            cfg = cfgmod.from_params(self._params(params), "parameter update")
+        except UserError as e:
+            return SetParametersResult(successful=False, reason=str(e))
+        self.pending = cfg        # takes effect from the next drive sample
+        return SetParametersResult(successful=True)
+
+    # -- data path -----------------------------------------------------------------------
+    def _reset(self, why):
+        self.sim.reset()
+        self.dri.reset()
+        self.errors.reset()
+        self.resets += 1
+        self.state, self.last_event = "reset", why
+
+    def _on_drive(self, msg: Imu):
+        tic = time.perf_counter()
+        self.received += 1
+        a = msg.linear_acceleration
+        t = conv.stamp_s(msg)
+        if not all(math.isfinite(v) and abs(v) < LIMIT for v in (a.x, a.y, a.z)) or \
+                not math.isfinite(t):
+            self.rejected += 1
+            return
+        if self.pending is not None:
+            cfg, self.pending = self.pending, None
+            self._install(cfg)
+            self.state, self.last_event = "reset", "parameters changed: model rebuilt"
+        if self.last_t is not None:
+            dt = t - self.last_t
+            if dt == 0.0:
+                self.rejected += 1          # duplicated stamp
+                return
+            if dt < 0.0:
+                self._reset("drive stamp went backwards (looped bag?): reset to equilibrium")
+            elif dt > self.cfg.max_gap:
+                self._reset(f"drive gap of {dt * 1e3:.1f} ms > max_gap: reset to equilibrium")
+            elif self.dt_nominal and dt > 1.5 * self.dt_nominal:
+                self.dropped += int(round(dt / self.dt_nominal)) - 1
+            if 0.0 < dt and (self.dt_nominal is None or dt < self.dt_nominal):
+                self.dt_nominal = dt
+        try:
+            row = self.sim.step(t, a.x, a.y, a.z)
+        except (UserError, ValueError, ZeroDivisionError, OverflowError) as e:
+            self.rejected += 1
+            self.sim.reset()
+            self.last_event = f"model step failed ({e}); reset"
+            return
+        if not all(math.isfinite(v) for v in row):
+            self.rejected += 1
+            self.sim.reset()
+            self.last_event = "non-finite model state; reset to equilibrium"
+            return
+        self.last_t = t
+        self.state = "running"
+        dri_value = self.dri.step(t, a.z)
+        fx, fz, my = row[FIELD["neck_fx"]], row[FIELD["neck_fz"]], row[FIELD["neck_my"]]
+        ax, sh, mo, nm = (float(v) for v in margins(fx, fz, my, self.tol))
+        self.nij = float(nij(fz, my, self.tol)[0])
+        self.margin = (ax, sh, mo, nm, self.tol.dri_limit - dri_value)
+        fields = predicted_fields(row, self.margin)
+        stamp = msg.header.stamp
+        self.pub_imu.publish(conv.imu(stamp, fields["/predicted/head/imu"]))
+        self.pub_joint.publish(conv.joint_state(stamp, fields["/predicted/neck/joint_states"]))
+        self.pub_load.publish(conv.wrench(stamp, fields["/predicted/neck/load"]))
+        self.pub_margin.publish(conv.wrench(stamp, fields["/predicted/injury/margin"]))
+        active = self.sim.t_on is not None and t >= self.sim.t_on
+        res = self.errors.add_predicted(conv.stamp_ns(msg), (row[FIELD["head_fx"]],
+                                        row[FIELD["head_fz"]], row[FIELD["head_rate"]]), active)
+        if res is not None:
+            self._publish_residual(stamp, res)
+        self.step_times.append(time.perf_counter() - tic)
+        if len(self.step_times) > 5000:
+            del self.step_times[:2500]
+
+    def _on_measured(self, msg: Imu):
+        a, w = msg.linear_acceleration, msg.angular_velocity
+        vals = (a.x, a.z, w.y)
+        if not all(math.isfinite(v) for v in vals):
+            return
+        res = self.errors.add_measured(conv.stamp_ns(msg), vals)
+        if res is not None:
+            self._publish_residual(msg.header.stamp, res)
+
+    def _publish_residual(self, stamp, res):
+        self.pub_resid.publish(conv.imu(stamp, ((res[0], 0.0, res[1]), (0.0, res[2], 0.0),
+                                                (0.0, 0.0, 0.0, 1.0))))
+
+    def _publish_diagnostics(self):
+        st = DiagnosticStatus(name="atb_neck: head/neck model", hardware_id="atb_neck_model")
+        rms = self.errors.rms()
+        times = np.array(self.step_times) * 1e6 if self.step_times else np.zeros(1)
+        kv = {"state": self.state, "last_event": self.last_event,
+              "samples_received": self.received, "samples_rejected": self.rejected,
+              "samples_dropped": self.dropped, "resets": self.resets,
+              "step_time_mean_us": f"{times.mean():.1f}",
+              "step_time_p99_us": f"{np.percentile(times, 99):.1f}",
+              "error_samples": self.errors.n,
+              "rms_error_head_x_m_s2": f"{rms[0]:.4f}", "rms_error_head_z_m_s2": f"{rms[1]:.4f}",
+              "rms_error_head_pitch_rate_rad_s": f"{rms[2]:.5f}",
+              "peak_error_head_z_m_s2": f"{self.errors.peak_err[1]:.4f}",
+              "peak_time_error_ms": f"{self.errors.peak_time_error_ms():.1f}",
+              "effects": ",".join(self.cfg.spec.effects)}
+        level, msg = DiagnosticStatus.OK, self.state
+        if hasattr(self, "margin"):
+            ax, sh, mo, nm, dm = self.margin
+            kv.update({"nij": f"{self.nij:.4f}", "dri": f"{self.tol.dri_limit - dm:.3f}",
+                       "margin_axial_N": f"{ax:.1f}", "margin_shear_N": f"{sh:.1f}",
+                       "margin_moment_Nm": f"{mo:.2f}", "margin_nij": f"{nm:.4f}",
+                       "margin_dri": f"{dm:.3f}"})
+            fracs = (ax / self.tol.compression_limit, mo / self.tol.extension_limit,
+                     nm / self.tol.nij_limit, dm / self.tol.dri_limit)
+            if min(fracs) < 0:
+                level, msg = DiagnosticStatus.ERROR, "injury limit exceeded"
+            elif min(fracs) < self.cfg.warn_fraction:
+                level, msg = DiagnosticStatus.WARN, "injury margin below warn_fraction"
+        st.level, st.message = level, msg
+        st.values = [KeyValue(key=k, value=str(v)) for k, v in kv.items()]
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        arr.status = [st]
+        self.pub_diag.publish(arr)
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = HeadNeckNode()
+        rclpy.spin(node)
+    except UserError as e:
+        print(f"head_neck_node: error: {e}", file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,99 @@
+"""`atb-neck play BAG`: publish a bag's messages (raw CDR) on their bag timestamps.
+
+rosbag2-play semantics: --rate, --loop, --topics, --remap old:=new, --start-offset, --delay,
+--clock (/clock from bag time), waits for subscribers (with a timeout) before starting, and
+reports its own timing error (lateness of publish vs schedule: median and max) at the end.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+import rclpy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosbags.typesys import get_types_from_msg  # noqa: F401  (keeps rosbags import explicit)
+
+from .. import bagio
+from ..errors import UserError
+
+PLAY_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                      history=HistoryPolicy.KEEP_LAST)
+
+
+def _msg_class(msgtype: str):
+    pkg, _, name = msgtype.split("/")
+    mod = __import__(f"{pkg}.msg", fromlist=[name])
+    return getattr(mod, name)
+
+
+def play(bag_path, rate=1.0, loop=False, topics=None, remap=(), start_offset=0.0, delay=0.0,
+         clock=False, wait_timeout=5.0, wait_for=None, log=print):
+    bag = bagio.read_bag(bag_path, topics=topics, keep_raw=True)
+    if topics:
+        missing = [t for t in topics if t not in bag.topics]
+        if missing:
+            raise UserError(f"{bag_path}: topic {missing[0]} not in the bag (topics present: "
+                            f"{', '.join(sorted(bag.topics))})")
+    names = dict(r.split(":=", 1) for r in remap)
+    events = sorted((ns, name, data) for name, items in bag.raw.items() for ns, data in items)
+    if not events:
+        raise UserError(f"{bag_path}: nothing to play")
+    t_first = events[0][0] + int(start_offset * 1e9)
+    events = [e for e in events if e[0] >= t_first]
+    node = rclpy.create_node("atb_neck_player")
+    pubs = {name: node.create_publisher(_msg_class(bag.topics[name]), names.get(name, name),
+                                        PLAY_QOS) for name in bag.raw}
+    clock_pub = None
+    if clock:
+        from rosgraph_msgs.msg import Clock
+        clock_pub = node.create_publisher(Clock, "/clock", 10)
+    deadline = time.monotonic() + wait_timeout
+    waiting = [pubs[t] for t in (wait_for or [])] or list(pubs.values())
+    while time.monotonic() < deadline and any(p.get_subscription_count() == 0 for p in waiting):
+        rclpy.spin_once(node, timeout_sec=0.05)
+    if any(p.get_subscription_count() == 0 for p in waiting):
+        log(f"play: no subscriber on some topics after {wait_timeout:.1f} s; playing anyway")
+    time.sleep(delay)
+    late = []
+    n = 0
+    while True:
+        t0 = time.monotonic()
+        for ns, name, data in events:
+            due = t0 + (ns - t_first) * 1e-9 / rate
+            wait = due - time.monotonic()
+            if wait > 0:
+                time.sleep(wait)
+            pubs[name].publish(data)
+            if clock_pub is not None:
+                from rosgraph_msgs.msg import Clock
+                c = Clock()
+                c.clock.sec, c.clock.nanosec = divmod(ns, 1_000_000_000)
+                clock_pub.publish(c)
+            late.append(time.monotonic() - due)
+            n += 1
+        if not loop:
+            break
+    time.sleep(0.2)                       # let the last reliable messages go out
+    node.destroy_node()
+    late_ms = np.array(late) * 1e3
+    log(f"play: published {n} messages; lateness median {np.median(late_ms):.3f} ms, "
+        f"max {late_ms.max():.3f} ms")
+    return n
+
+
+def main(a) -> int:
+    rclpy.init()
+    try:
+        play(a.bag, a.rate, a.loop, a.topics or None, a.remap or (), a.start_offset, a.delay,
+             a.clock, a.wait_timeout)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(0)
