@@ -70,7 +70,7 @@ class HeadNeckNode(Node):
     # -- configuration -------------------------------------------------------------------
     def _params(self, changes=()):
         flat = {name: p.value for name, p in self._parameters.items()
-                if name != "use_sim_time"}
+                if name not in ("use_sim_time", "start_type_description_service")}
         for p in changes:
             flat[p.name] = p.value
         return flat
