@@ -6,21 +6,22 @@ Fz < 0 compression; My > 0 flexion, My < 0 extension.
 
 import numpy as np
 
+# Written with operators only (a comparison times a float selects), so the same code runs on
+# floats in the node (no numpy per-call overhead) and on arrays offline.
 MODES = ("TF", "TE", "CF", "CE")   # tension/compression × flexion/extension
 
 
 def nij(fz, my, tol):
     """Nij = Fz/Fzc + My/Myc with the intercept of the loaded direction, and its mode.
 
-    Parameters: fz (N), my (N·m), arrays or scalars; tol a ToleranceSet.
+    Parameters: fz (N), my (N·m), numpy arrays or floats; tol a ToleranceSet.
     Returns (nij, mode index into MODES) arrays.
     """
-    fz, my = np.asarray(fz, float), np.asarray(my, float)
-    tension, flexion = fz >= 0.0, my >= 0.0
-    fzc = np.where(tension, tol.tension_c, tol.compression_c)
-    myc = np.where(flexion, tol.flexion_c, tol.extension_c)
-    value = np.abs(fz) / fzc + np.abs(my) / myc
-    mode = np.where(tension, 0, 2) + np.where(flexion, 0, 1)
+    compression, extension = fz < 0.0, my < 0.0
+    fzc = tol.tension_c + (tol.compression_c - tol.tension_c) * compression
+    myc = tol.flexion_c + (tol.extension_c - tol.flexion_c) * extension
+    value = abs(fz) / fzc + abs(my) / myc
+    mode = 2 * compression + 1 * extension
     return value, mode
 
 
@@ -36,9 +37,10 @@ def margins(fx, fz, my, tol):
 
     Returns (axial N, shear N, moment N·m, 1 − Nij): limit − |load|; negative = exceeded.
     """
-    fx, fz, my = (np.asarray(a, float) for a in (fx, fz, my))
-    axial = np.where(fz >= 0.0, tol.tension_limit, tol.compression_limit) - np.abs(fz)
-    shear = tol.shear_limit - np.abs(fx)
-    moment = np.where(my >= 0.0, tol.flexion_limit, tol.extension_limit) - np.abs(my)
+    compression, extension = fz < 0.0, my < 0.0
+    axial = (tol.tension_limit + (tol.compression_limit - tol.tension_limit) * compression
+             - abs(fz))
+    shear = tol.shear_limit - abs(fx)
+    moment = tol.flexion_limit + (tol.extension_limit - tol.flexion_limit) * extension - abs(my)
     value, _ = nij(fz, my, tol)
     return axial, shear, moment, tol.nij_limit - value

@@ -38,6 +38,39 @@ def wrench(stamp, fields, frame="head"):
     return m
 
 
+class OutputMessages:
+    """The four predicted messages, allocated once and refilled per sample (rclpy message
+    constructors cost more than the model step; publish() serialises immediately)."""
+
+    def __init__(self):
+        self.imu, self.joints = Imu(), JointState()
+        self.load, self.margin = WrenchStamped(), WrenchStamped()
+        self.imu.header.frame_id = self.load.header.frame_id = "head"
+        self.margin.header.frame_id = "head"
+        self.imu.linear_acceleration_covariance[0] = -1.0
+        self.imu.angular_velocity_covariance[0] = -1.0
+
+    def fill(self, stamp, fields):
+        m = self.imu
+        lin, ang, quat = fields["/predicted/head/imu"]
+        m.header.stamp = stamp
+        _vec(m.linear_acceleration, lin)
+        _vec(m.angular_velocity, ang)
+        o = m.orientation
+        o.x, o.y, o.z, o.w = quat
+        j = self.joints
+        names, pos, vel, eff = fields["/predicted/neck/joint_states"]
+        j.header.stamp = stamp
+        j.name, j.position, j.velocity, j.effort = list(names), list(pos), list(vel), list(eff)
+        for w, key in ((self.load, "/predicted/neck/load"),
+                       (self.margin, "/predicted/injury/margin")):
+            force, torque = fields[key]
+            w.header.stamp = stamp
+            _vec(w.wrench.force, force)
+            _vec(w.wrench.torque, torque)
+        return self.imu, self.joints, self.load, self.margin
+
+
 def stamp_s(msg) -> float:
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 

@@ -1,10 +1,10 @@
 """head_neck_node: steps the head/neck model once per drive sample, on the sample's stamp.
 
-Subscribes the drive (``drive_topic``, default /seat/imu, best-effort QoS so both sensor-data
-and reliable publishers match) and the measured head IMU; publishes predicted/head/imu,
+Subscribes the drive (``drive_topic``, default /seat/imu; best-effort QoS so both sensor-data
+and reliable publishers match, switched to reliable when every drive publisher offers it) and the measured head IMU; publishes predicted/head/imu,
 predicted/neck/joint_states, predicted/neck/load, predicted/injury/margin (and
 predicted/head/residual when measurements arrive), RELIABLE depth 1000, each stamped with the
-drive sample's stamp; /diagnostics at 2 Hz. Physics, injury and error figures all come from
+drive sample's stamp; /diagnostics at 5 Hz. Physics, injury and error figures all come from
 the pure-Python core. Executor: SingleThreadedExecutor (EventsExecutor is not proven here).
 """
 
@@ -27,7 +27,7 @@ from sensor_msgs.msg import Imu, JointState
 from .. import config as cfgmod
 from ..analysis.live import RunningError
 from ..errors import UserError
-from ..injury import DRIFilter, margins, nij, tolerance_set
+from ..injury import DRIFilter, margins, tolerance_set
 from ..messages import predicted_fields
 from ..model import build
 from ..model.simulator import FIELD, Simulator
@@ -50,8 +50,9 @@ class HeadNeckNode(Node):
         self.cfg = cfgmod.from_params(self._params(), "node parameters")   # UserError: exit 2
         self._install(self.cfg)
         self.add_on_set_parameters_callback(self._on_set)
-        self.sub_drive = self.create_subscription(Imu, self.cfg.drive_topic.lstrip("/"),
-                                                  self._on_drive, DRIVE_QOS)
+        self.sub_drive, self.drive_reliable = None, None
+        self._match_drive_qos()
+        self.create_timer(0.2, self._match_drive_qos)
         self.sub_meas = self.create_subscription(Imu, self.cfg.measured_topic.lstrip("/"),
                                                  self._on_measured, DRIVE_QOS)
         self.pub_imu = self.create_publisher(Imu, "predicted/head/imu", OUT_QOS)
@@ -60,12 +61,29 @@ class HeadNeckNode(Node):
         self.pub_margin = self.create_publisher(WrenchStamped, "predicted/injury/margin", OUT_QOS)
         self.pub_resid = self.create_publisher(Imu, "predicted/head/residual", OUT_QOS)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.out = conv.OutputMessages()
         self.received = self.rejected = self.dropped = self.resets = 0
         self.step_times = []
         self.state, self.last_event = "waiting for drive", ""
-        self.create_timer(0.5, self._publish_diagnostics)
+        self.previous_pass = (0.0, 0, "")   # head-z RMS (m/s²), samples, effects of last pass
+        self.create_timer(0.2, self._publish_diagnostics)
         self.get_logger().info(f"driving from {self.cfg.drive_topic}; effects: "
                                f"{', '.join(self.cfg.spec.effects) or 'none'}")
+
+    def _match_drive_qos(self):
+        """Best-effort accepts every publisher; when all drive publishers offer RELIABLE,
+        subscribe reliably so no sample is lost (best-effort lost 23 of 2000 here)."""
+        topic = self.resolve_topic_name(self.cfg.drive_topic.lstrip("/"))
+        infos = self.get_publishers_info_by_topic(topic)
+        reliable = bool(infos) and all(
+            i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+        if reliable == self.drive_reliable:
+            return
+        if self.sub_drive is not None:
+            self.destroy_subscription(self.sub_drive)
+        qos = OUT_QOS if reliable else DRIVE_QOS
+        self.sub_drive = self.create_subscription(Imu, topic, self._on_drive, qos)
+        self.drive_reliable = reliable
 
     # -- configuration -------------------------------------------------------------------
     def _params(self, changes=()):
@@ -97,7 +115,13 @@ class HeadNeckNode(Node):
         return SetParametersResult(successful=True)
 
     # -- data path -----------------------------------------------------------------------
+    def _keep_pass_error(self):
+        if self.errors.n:
+            self.previous_pass = (self.errors.rms()[1], self.errors.n,
+                                  ",".join(self.cfg.spec.effects))
+
     def _reset(self, why):
+        self._keep_pass_error()
         self.sim.reset()
         self.dri.reset()
         self.errors.reset()
@@ -115,6 +139,7 @@ class HeadNeckNode(Node):
             return
         if self.pending is not None:
             cfg, self.pending = self.pending, None
+            self._keep_pass_error()
             self._install(cfg)
             self.state, self.last_event = "reset", "parameters changed: model rebuilt"
         if self.last_t is not None:
@@ -146,15 +171,16 @@ class HeadNeckNode(Node):
         self.state = "running"
         dri_value = self.dri.step(t, a.z)
         fx, fz, my = row[FIELD["neck_fx"]], row[FIELD["neck_fz"]], row[FIELD["neck_my"]]
-        ax, sh, mo, nm = (float(v) for v in margins(fx, fz, my, self.tol))
-        self.nij = float(nij(fz, my, self.tol)[0])
+        ax, sh, mo, nm = margins(fx, fz, my, self.tol)
+        self.nij = self.tol.nij_limit - nm
         self.margin = (ax, sh, mo, nm, self.tol.dri_limit - dri_value)
         fields = predicted_fields(row, self.margin)
         stamp = msg.header.stamp
-        self.pub_imu.publish(conv.imu(stamp, fields["/predicted/head/imu"]))
-        self.pub_joint.publish(conv.joint_state(stamp, fields["/predicted/neck/joint_states"]))
-        self.pub_load.publish(conv.wrench(stamp, fields["/predicted/neck/load"]))
-        self.pub_margin.publish(conv.wrench(stamp, fields["/predicted/injury/margin"]))
+        m_imu, m_joint, m_load, m_margin = self.out.fill(stamp, fields)
+        self.pub_imu.publish(m_imu)
+        self.pub_joint.publish(m_joint)
+        self.pub_load.publish(m_load)
+        self.pub_margin.publish(m_margin)
         active = self.sim.t_on is not None and t >= self.sim.t_on
         res = self.errors.add_predicted(conv.stamp_ns(msg), (row[FIELD["head_fx"]],
                                         row[FIELD["head_fz"]], row[FIELD["head_rate"]]), active)
@@ -190,6 +216,9 @@ class HeadNeckNode(Node):
               "rms_error_head_x_m_s2": f"{rms[0]:.4f}", "rms_error_head_z_m_s2": f"{rms[1]:.4f}",
               "rms_error_head_pitch_rate_rad_s": f"{rms[2]:.5f}",
               "peak_error_head_z_m_s2": f"{self.errors.peak_err[1]:.4f}",
+              "rms_error_head_z_previous_pass_m_s2": f"{self.previous_pass[0]:.4f}",
+              "error_samples_previous_pass": self.previous_pass[1],
+              "effects_previous_pass": self.previous_pass[2],
               "peak_time_error_ms": f"{self.errors.peak_time_error_ms():.1f}",
               "effects": ",".join(self.cfg.spec.effects)}
         level, msg = DiagnosticStatus.OK, self.state

@@ -156,3 +156,44 @@ def test_replay_end_to_end(tmp_path):
     for topic in PRED:
         assert len(rec.get(topic)) == n
     assert "reconstructed from published peak values" in p.stdout
+
+
+def test_watch_the_error_fall_live(ros):
+    """L7 looped into the node; enabling slip_quadratic_damping by SetParameters lowers the
+    head-z RMS of a full pass reported on /diagnostics."""
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    node, procs = ros
+    col = Collector(node, {"/diagnostics": DiagnosticArray})
+    nd = procs.start("-m", "atb_neck_ros.ros.node", "--ros-args", "--params-file", CFG)
+    cli = node.create_client(SetParameters, "/atb_neck/set_parameters")
+    assert cli.wait_for_service(timeout_sec=15)
+    procs.start("-m", "atb_neck_ros.cli", "play", BAG, "--loop", "--topics", "/chest/imu",
+                "/head/imu")
+
+    def passes():
+        out = []
+        for m in col.msgs["/diagnostics"]:
+            d = {kv.key: kv.value for kv in m.status[0].values}
+            if int(d["error_samples_previous_pass"]) > 500:
+                out.append((float(d["rms_error_head_z_previous_pass_m_s2"]),
+                            d["effects_previous_pass"]))
+        return out
+    assert col.spin_until(lambda: len(passes()) >= 1, 30)
+    before = passes()[-1]
+    assert before[1] == "slip_joint,slip_hardening"
+
+    def set_(name, ptype, **value):
+        p = Parameter(name=name, value=ParameterValue(type=ptype, **value))
+        fut = cli.call_async(SetParameters.Request(parameters=[p]))
+        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
+        return fut.result().results[0]
+    refused = set_("effects.slip_quadratic_damping.c2", ParameterType.PARAMETER_DOUBLE,
+                   double_value=-1.0)
+    assert not refused.successful and "c2" in refused.reason
+    assert set_("effects.slip_quadratic_damping.enabled", ParameterType.PARAMETER_BOOL,
+                bool_value=True).successful
+    assert col.spin_until(lambda: any("slip_quadratic_damping" in p[1] for p in passes()), 30)
+    after = [p for p in passes() if "slip_quadratic_damping" in p[1]][-1]
+    assert after[0] < 0.85 * before[0]
+    assert procs.sigint(nd, 2.0) == 0
