@@ -96,12 +96,17 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print the summary as JSON")
     s.set_defaults(func=cmd_simulate)
 
-    from . import cli_more
+    from . import cli_analysis, cli_more
     cli_more.add_commands(sub)
+    cli_analysis.add_commands(sub)
     return p
 
 
 def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["run"]:                 # everything after 'run' belongs to ROS
+        from .ros import node
+        return node.main(["head_neck_node", *argv[1:]])
     parser = build_parser()
     a = parser.parse_args(argv)
     try:

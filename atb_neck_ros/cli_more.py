@@ -24,12 +24,6 @@ def cmd_record(a) -> int:
     return recorder.main(a)
 
 
-def cmd_run(a) -> int:
-    import sys
-    from .ros import node
-    return node.main(sys.argv[sys.argv.index("run") + 1:] if "run" in sys.argv else None)
-
-
 def cmd_replay(a) -> int:
     import json
     from . import bagio
@@ -67,9 +61,8 @@ def add_commands(sub) -> None:
     s.add_argument("-o", "--output", required=True)
     s.add_argument("--rate", type=float, default=1.0)
     s.set_defaults(func=cmd_replay)
-    s = sub.add_parser("run", help="run head_neck_node (ROS args after 'run')")
-    s.add_argument("ros_args", nargs="*")
-    s.set_defaults(func=cmd_run)
+    sub.add_parser("run", help="run head_neck_node (everything after 'run' goes to ROS, "
+                   "e.g. --ros-args --params-file CFG)")
 
     s = sub.add_parser("make-bags", help="regenerate the L7 reconstruction and the hidden-effect "
                        "test bags (deterministic, seeded)")

@@ -185,8 +185,25 @@ def dump(cfg: Config, path, header: str = "") -> None:
     Path(path).write_text(lines + text)
 
 
+DEFAULT_CONFIG = "l7_fitted.yaml"
+
+
+def default_config_path():
+    """config/l7_fitted.yaml next to the package (source / editable install) or in the ament
+    share directory (colcon install), else None."""
+    here = Path(__file__).resolve().parent
+    candidates = [here.parent / "config" / DEFAULT_CONFIG]
+    for up in here.parents:                         # <prefix>/lib/python3.X/site-packages/...
+        candidates.append(up / "share" / "atb_neck_ros" / "config" / DEFAULT_CONFIG)
+    return next((c for c in candidates if c.exists()), None)
+
+
 def default_config() -> Config:
-    """The node's defaults: thesis model (iii) values, driven from /seat/imu."""
+    """The node's defaults: the L7 ladder's result (config/l7_fitted.yaml) when installed,
+    else thesis model (iii); the drive stays /seat/imu."""
+    path = default_config_path()
+    if path is not None:
+        return replace(load(path), drive_topic="/seat/imu", source=f"defaults ({path.name})")
     return Config(spec=ModelSpec({"slip_joint": {"k1": 8756.34, "c1": 262.690},
                                   "slip_hardening": {"k2": 689476.0}}), source="defaults")
 

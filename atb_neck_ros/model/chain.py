@@ -14,6 +14,8 @@ Everything is scalar Python: three coordinates do not pay numpy's per-call overh
 
 from math import cos, sin
 
+import numpy as np
+
 
 def rotate(phi, x, z):
     """R(φ)·(x, z): rotation about +y (positive φ tips +z toward +x, flexion)."""
@@ -91,3 +93,11 @@ def solve_free(M, b, free):
     return ((c00 * b0 + c01 * b1 + c02 * b2) / det,
             (c01 * b0 + c11 * b1 + c12 * b2) / det,
             (c02 * b0 + c12 * b1 + c22 * b2) / det)
+
+
+def mask_target_z(head_dz, head_pitch, offset=None):
+    """Vertical displacement (m, torso frame) of the mask fiducial from model outputs: the head
+    IMU point's plus the pitch of the mask offset (flexion moves a forward point down)."""
+    from .segments import IMU_TO_MASK_TARGET
+    mx, mz = offset or IMU_TO_MASK_TARGET
+    return head_dz + (-mx * np.sin(head_pitch) + mz * np.cos(head_pitch) - mz)

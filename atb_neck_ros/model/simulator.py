@@ -116,6 +116,19 @@ class Simulator:
                 return v_, (g_x * fx + g_z * fz + f1(s_, v_, t, t_on) + f2(s_, v_, t, t_on)
                             + f3(s_, v_, t, t_on)) * inv_m
 
+        if free == (0,) and filt and len(slip_terms) <= 3:
+            # the same kernel behind a drive filter (seat_coupling): state (s, ṡ, filter…)
+            inv_m, g_x, g_z = 1.0 / M_c[0], gx[0], gz[0]
+            f1, f2, f3 = (tuple(slip_terms) + (lambda *a: 0.0,) * 3)[:3]
+            ft, fr = filt.torso, filt.rate
+
+            def rate_slip(t, x, fx, fz, t_on):
+                s_, v_ = x[0], x[1]
+                xf = x[2:]
+                tx, tz = ft(xf, fx, fz)
+                return (v_, (g_x * tx + g_z * tz + f1(s_, v_, t, t_on) + f2(s_, v_, t, t_on)
+                             + f3(s_, v_, t, t_on)) * inv_m) + tuple(fr(xf, fx, fz))
+
         def rate(t, x, fx, fz, t_on):
             q0, q1, q2, v0, v1, v2 = expand(x + pad)
             fTx, fTz = torso(x, fx, fz)
@@ -171,7 +184,7 @@ class Simulator:
 
         self._output_row = output_row
         self._joint, self._torso, self._terms = joint, torso, terms_at
-        self._rate = rate_slip if (free == (0,) and not filt and len(slip_terms) <= 3
+        self._rate = rate_slip if (free == (0,) and len(slip_terms) <= 3
                                    and not general) else rate
         self._expand = lambda x: expand(x + pad)
         self.reset()

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import G, ModelSpec, build, simulate
+from ..model.chain import mask_target_z
 from .pulses import bump, drop_pulse
 
 IN = 0.0254
@@ -22,11 +23,12 @@ HEAD_PITCH_FIXED = dict(S2=1854.54, S3=0.0, S4=0.7, S5=0.436332, V2=0.0, V3=0.1)
 LATERAL = dict(t_peak=0.111, width=0.070, amplitude=2.76 * G)   # out-of-plane head Y
 
 # calibrated by calibrate() (see `atb-neck make-bags --calibrate`); fixed so bags are stable
-CALIBRATED = {"rise": 0.083216, "fall": 0.050006, "jerk": 0.430266, "hold": 0.0,
-              "x_amp": 23.095559, "x_peak": 0.068639, "x_width": 0.127982,
-              "omega": 90.733539, "zeta": 0.466495, "t_delay": 0.059997, "tau": 0.006961,
-              "K_m": 10973.317131, "C_m": 998.41279, "S1": 469.971039, "V1": 0.002872,
-              "k1": 4239.748481, "c1": 755.311756, "seat_peak_G": 10.240084}
+CALIBRATED = {"rise": 0.073491, "fall": 0.073429, "jerk": 0.053526, "hold": 0.001369,
+              "x_amp": 21.530064, "x_peak": 0.041154, "x_width": 0.245531,
+              "omega": 91.465253, "zeta": 0.460209, "t_delay": 0.055955, "tau": 0.041137,
+              "K_m": 49237.045494, "C_m": 54.246539, "S1": 63.669893, "V1": 10.166299,
+              "seat_peak_G": 10.03629, "c2": 598.906446, "mask_dx": 0.137971,
+              "mask_dz": 0.046698, "spike_G": 3.147208, "spike_width": 0.021498}
 TARGETS = {  # name: (value, scale used by the calibration = a third of the test tolerance)
     "seat_z_G": (10.0, 0.1), "chest_z_G": (11.26, 0.067),
     "head_z_G": (15.66, 0.1), "head_z_ms": (81.0, 0.67),
@@ -46,12 +48,16 @@ def truth_spec(p) -> ModelSpec:
     eff["active_muscle"] = {k: p[k] for k in ("t_delay", "tau", "K_m", "C_m")}
     eff["head_pitch"] = dict(HEAD_PITCH_FIXED, S1=p["S1"], V1=p["V1"])
     eff["seat_coupling"] = {"omega": p["omega"], "zeta": p["zeta"]}
+    if p.get("c2"):
+        eff["slip_quadratic_damping"] = {"c2": p["c2"]}
     return ModelSpec(eff)
 
 
 def seat_drive(t, p):
     fz = drop_pulse(t, T_IMPACT, p.get("seat_peak_G", 10.0), p["rise"], p["fall"], SEATED, jerk=p["jerk"],
                     hold=p["hold"])
+    if p.get("spike_G"):          # impact transient of the plunger entering the water
+        fz = fz + bump(t - T_IMPACT, 0.5 * p["spike_width"], p["spike_width"], p["spike_G"] * G)
     fx = bump(t - T_IMPACT, p["x_peak"], p["x_width"], p["x_amp"])
     return np.c_[fx, np.zeros_like(t), fz]
 
@@ -73,7 +79,9 @@ def truth(p, t=None):
     r = simulate(build(truth_spec(p)), t, f)
     k0 = int(np.searchsorted(t, T_IMPACT))
     chest_disp = -(r.torso_dz - r.torso_dz[k0])                    # down +, from impact
-    mask_disp = chest_disp - (r.head_dz - r.head_dz[k0])
+    mask_z = mask_target_z(r.head_dz, r.head_pitch,
+                           (p['mask_dx'], p['mask_dz']) if 'mask_dx' in p else None)
+    mask_disp = chest_disp - (mask_z - mask_z[k0])
     return t, f, r, chest_disp, mask_disp
 
 
@@ -87,7 +95,8 @@ def measures(p) -> dict:
     m["head_z_G"], m["head_z_ms"] = v / G - 1, ms
     v, ms = _first_peak(t, r.head_fx, T_IMPACT)
     m["head_x_G"], m["head_x_ms"] = v / G, ms
-    m["rotation_deg"] = float(np.degrees(np.abs(r.head_pitch).max()))
+    # the thesis integrated the head's angular acceleration twice: rotation from the start
+    m["rotation_deg"] = float(np.degrees(np.abs(r.head_pitch - r.head_pitch[0]).max()))
     v, ms = _first_peak(t, mask_disp, T_IMPACT)
     m["mask_in"], m["mask_ms"] = v / IN, ms
     v, ms = _first_peak(t, chest_disp, T_IMPACT)

@@ -47,15 +47,8 @@ def test_timeline(bag):
     assert s.t[-1] - t0 >= 0.4 + 0.15                                 # ≥ 400 ms after the pulse
 
 
-KNOWN_GAP = ("the calibrated reconstruction cannot yet meet this together with the small "
-             "chest displacement (seat coupling is one 2nd-order filter); see README")
-
-
-@pytest.mark.parametrize("topic,target,tol", [
-    ("/seat/imu", 10.0, 0.3),
-    pytest.param("/chest/imu", 11.26, 0.2,
-                 marks=pytest.mark.xfail(strict=True, reason=KNOWN_GAP + ": 11.00 G")),
-])
+@pytest.mark.parametrize("topic,target,tol", [("/seat/imu", 10.0, 0.3),
+                                              ("/chest/imu", 11.26, 0.2)])
 def test_seat_and_chest_peaks(bag, topic, target, tol):
     s = bag.get(topic)
     v, _ = _peak(s, s.values["lin"][:, 2], bag.t_zero)
@@ -79,11 +72,8 @@ def test_head_rotation_from_gyro(bag):
     assert np.degrees(np.abs(angle).max()) == pytest.approx(2.86, abs=0.3)
 
 
-@pytest.mark.parametrize("topic,target,t_ms", [
-    ("/head/position", 1.585, 94),
-    pytest.param("/chest/position", 0.544, 86,
-                 marks=pytest.mark.xfail(strict=True, reason=KNOWN_GAP + ": peak at 93 ms")),
-])
+@pytest.mark.parametrize("topic,target,t_ms", [("/head/position", 1.585, 94),
+                                                ("/chest/position", 0.544, 86)])
 def test_displacements(bag, topic, target, t_ms):
     s = bag.get(topic)
     z = s.values["point"][:, 2]
@@ -114,11 +104,13 @@ def test_thesis_model_ii():
     r = _model("l7_ball_socket_stiff")
     g, t = _z_peak(r)
     assert g == pytest.approx(12.04, abs=1.5) and t == pytest.approx(76, abs=10)
-    assert np.degrees(np.abs(r.result.head_pitch).max()) == pytest.approx(4.45, abs=2)
+    assert np.degrees(np.abs(r.result.head_pitch - r.result.head_pitch[0]).max()) == \
+        pytest.approx(4.45, abs=2)
 
 
 def test_thesis_model_i():
     r = _model("l7_ball_socket_gebod")
-    assert np.degrees(np.abs(r.result.head_pitch).max()) == pytest.approx(75, abs=15)
+    assert np.degrees(np.abs(r.result.head_pitch - r.result.head_pitch[0]).max()) == \
+        pytest.approx(75, abs=15)
     early = (r.t - r.t_ref) < 0.070
     assert np.all(r.result.head_fz[early] / G - 1 < 8.0)

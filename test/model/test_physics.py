@@ -169,9 +169,10 @@ def test_plausibility_haversine_chest_pulse():
     assert 0.075 <= t[k] - 0.1 <= 0.090
 
 
-def test_slip_kernel_equals_general_kernel():
+@pytest.mark.parametrize("extra", [{}, {"seat_coupling": {"omega": 60.0, "zeta": 0.3}}])
+def test_slip_kernel_equals_general_kernel(extra):
     model = build(ModelSpec({"slip_joint": {"k1": 8756.34, "c1": 262.690},
-                             "slip_hardening": {"k2": 689476.0}}))
+                             "slip_hardening": {"k2": 689476.0}, **extra}))
     t, f = haversine_drive(seated_until=0.05)
     fast, general = Simulator(model), Simulator(model, general=True)
     assert fast._rate is not general._rate

@@ -37,6 +37,7 @@ class Param:
     lower: float
     upper: float
     meaning: str
+    fit: bool = True      # fitted by default in diagnose/fit (False: not identifiable alone)
 
 
 @dataclass(frozen=True)
@@ -73,6 +74,10 @@ class Effect:
             if p.name == name:
                 return p
         raise KeyError(name)
+
+    def fitted(self) -> tuple:
+        """Parameters the diagnosis fits by default."""
+        return tuple(p for p in self.params if p.fit)
 
     def typical(self) -> dict[str, float]:
         """Typical starting values, the fit's first guess."""

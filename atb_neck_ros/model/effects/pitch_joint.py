@@ -27,14 +27,17 @@ def atb_torque(theta, omega, S1, S2, S3, S4, S5, V1, V2, V3):
 
 
 PITCH_PARAMS = (
-    Param("S1", "N·m/rad", 971.043, 0.0, 3000.0, "linear spring coefficient"),
-    Param("S2", "N·m/rad²", 1854.54, 0.0, 2e4, "quadratic stop coefficient"),
-    Param("S3", "N·m/rad³", 0.0, 0.0, 2e4, "cubic stop coefficient"),
-    Param("S4", "1", 0.7, 0.0, 1.0, "energy-dissipation factor on unloading"),
-    Param("S5", "rad", 0.436332, 0.05, 1.5, "joint stop angle"),
-    Param("V1", "N·m·s/rad", 0.647362, 0.0, 20.0, "linear viscous coefficient"),
+    Param("S1", "N·m/rad", 300.0, 0.0, 3000.0, "linear spring coefficient"),
+    # the stop terms only act beyond S5 (25°): not identifiable from small rotations, so the
+    # diagnosis holds them at GEBOD values unless asked (atb-neck fit --params)
+    Param("S2", "N·m/rad²", 1854.54, 0.0, 2e4, "quadratic stop coefficient", fit=False),
+    Param("S3", "N·m/rad³", 0.0, 0.0, 2e4, "cubic stop coefficient", fit=False),
+    Param("S4", "1", 0.7, 0.0, 1.0, "energy-dissipation factor on unloading", fit=False),
+    Param("S5", "rad", 0.436332, 0.05, 1.5, "joint stop angle", fit=False),
+    Param("V1", "N·m·s/rad", 1.0, 0.0, 20.0, "linear viscous coefficient"),
     Param("V2", "N·m", 0.0, 0.0, 20.0, "Coulomb friction torque"),
-    Param("V3", "rad/s", 0.1, 0.01, 10.0, "rate at which full Coulomb friction applies"),
+    Param("V3", "rad/s", 0.1, 0.01, 10.0, "rate at which full Coulomb friction applies",
+          fit=False),
 )
 
 

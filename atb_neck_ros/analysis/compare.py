@@ -1,0 +1,30 @@
+"""`atb-neck compare`: per measured channel, metrics and failure windows (SPEC §1 step 3)."""
+
+from __future__ import annotations
+
+from .channels import OUT_OF_SCOPE, channels, noise_sigma
+from .filters import DEFAULT_CFC
+from .metrics import channel_metrics, failure_windows
+
+WINDOW = (0.0, 0.30)     # s from the time reference, the span scored
+
+
+def compare(run, cfc=DEFAULT_CFC, window=WINDOW) -> dict:
+    chs = channels(run)
+    out = {"bag": str(run.bag.path), "config": run.cfg.source, "drive_topic": run.drive_topic,
+           "time_reference": run.ref_label, "filter": {"sae_j211_cfc": cfc},
+           "window_ms": [window[0] * 1e3, window[1] * 1e3], "channels": {},
+           "out_of_scope": {}, "failure_windows": []}
+    if run.reconstruction:
+        out["provenance"] = run.reconstruction
+    for name, ch in chs.items():
+        sigma = noise_sigma(ch, run.t_ref, run.result.t_on)
+        m = channel_metrics(ch, run.t_ref, window, cfc)
+        m["noise_sigma"] = sigma
+        out["channels"][name] = m
+        out["failure_windows"] += failure_windows(ch, sigma, run.t_ref, cfc=cfc)
+    meas = run.bag.series.get("/head/imu")
+    if meas is not None and abs(meas.values["lin"][:, 1]).max() > 0:
+        out["out_of_scope"]["head_fy"] = OUT_OF_SCOPE["head_fy"]
+    out["failure_windows"].sort(key=lambda w: -w["energy"])
+    return out

@@ -1,0 +1,180 @@
+"""Which library effect is missing? Fit each candidate, score it, and say how sure we are.
+
+Candidates: effects absent from the config whose prerequisites are present (so `slip_joint`
+for a ball-and-socket config). Each is fitted over its own parameters, the config's values
+being taken as known (bounded least squares from the effect's typical values, with
+quasi-random restarts). Re-estimating the config's parameters too would hide real effects:
+with the pitch joints locked, an added head mass is exactly a change of k1/M, c1/M, k2/M.
+(`atb-neck fit` re-estimates existing parameters when that is what the user wants.)
+Scores: ΔBIC against the baseline (n·ln RSS/n + k·ln n on the noise-whitened residuals, the
+baseline counted with k = 0), the explained fraction of the baseline residual, parameters
+with 1-σ uncertainty, parameters on a bound.
+
+Verdict (SPEC §6): ``high`` needs ΔBIC ≤ −10, ≥ 10 better than the runner-up, no fitted
+parameter of the effect on a bound, and completeness: the residual is consistent with the
+measurement noise (whitened RMS ≤ 1.3 and lag-1 autocorrelation ≤ 0.3) after adding it, or
+becomes so when the search continues greedily with further library effects. ``ambiguous`` when
+significant but any of those fails; ``none`` when no candidate is significant.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+from ..errors import UserError
+from ..model.effects import REGISTRY
+from .fitting import Fit, fit, make_problem, polish
+
+SIGNIFICANT = -10.0
+CONSISTENT_RMS = 1.3
+WHITE_LAG1 = 0.3
+GREEDY_DEPTH = 3
+
+
+def candidates_for(spec) -> list:
+    return [name for name, eff in REGISTRY.items()
+            if name not in spec.effects and all(r in spec.effects for r in eff.requires)]
+
+
+def _lag1(fit_: Fit, problem) -> float:
+    r = problem.residual(fit_.spec)
+    out, i = [], 0
+    for _, tm, _, _ in problem.chans:
+        seg = r[i:i + len(tm)]
+        i += len(tm)
+        seg = seg - seg.mean()
+        den = float(seg @ seg)
+        if den > 0 and len(seg) > 3:
+            out.append(float(seg[1:] @ seg[:-1]) / den)
+    return max(out) if out else 0.0
+
+
+def consistent(fit_: Fit, problem) -> bool:
+    return fit_.rms <= CONSISTENT_RMS and _lag1(fit_, problem) <= WHITE_LAG1
+
+
+_PROBLEM = None
+
+
+def _init(problem):
+    global _PROBLEM
+    _PROBLEM = problem
+
+
+def _fit_candidate(args):
+    base_spec, name = args
+    spec = base_spec.with_effect(name, REGISTRY[name].typical())
+    free = [(name, p) for p in REGISTRY[name].fitted()]
+    return name, fit(_PROBLEM, spec, free, starts=2, probes=12)
+
+
+def _fit_all(problem, base_spec, names, workers, progress):
+    jobs = [(base_spec, n) for n in names]
+    out = {}
+    if workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(workers, initializer=_init, initargs=(problem,)) as ex:
+            for k, (name, f) in enumerate(ex.map(_fit_candidate, jobs), 1):
+                out[name] = f
+                progress(f"fitted {name} ({k}/{len(jobs)})")
+    else:
+        _init(problem)
+        for k, job in enumerate(jobs, 1):
+            name, f = _fit_candidate(job)
+            out[name] = f
+            progress(f"fitted {name} ({k}/{len(jobs)})")
+    return out
+
+
+def _params_of(fit_: Fit, name):
+    return dict(fit_.spec.effects[name])
+
+
+def diagnose(run, workers: int | None = None, progress=None) -> dict:
+    """Diagnose the config of ``run`` against its bag. Returns the SPEC §6 JSON object plus
+    ``_fits`` (internal, for --write-config and reports)."""
+    progress = progress or (lambda msg: print(f"diagnose: {msg}", file=sys.stderr, flush=True))
+    workers = workers or min(2, os.cpu_count() or 1)
+    spec = run.cfg.spec
+    names = candidates_for(spec)
+    if not names:
+        raise UserError(f"{run.cfg.source}: the config already contains every library effect "
+                        "whose prerequisites are met; nothing left to test")
+    problem = make_problem(run)
+    r0 = problem.residual(spec)
+    rss_given = float(r0 @ r0)
+    base = Fit(spec, [], np.zeros(0), rss_given, problem.n, None, True, "baseline as given")
+    progress(f"fitting {len(names)} candidates: {', '.join(names)}")
+    fits = _fit_all(problem, base.spec, names, workers, progress)
+    ranked = sorted(fits.items(), key=lambda kv: kv[1].bic)
+    cands = []
+    for name, f in ranked:
+        cands.append({
+            "effect": name,
+            "params": {k: float(v) for k, v in _params_of(f, name).items()},
+            "uncertainty": {k.split(".", 1)[1]: v for k, v in f.uncertainty().items()
+                            if k.startswith(name + ".")},
+            "explained_fraction": float(1.0 - f.rss / base.rss),
+            "delta_bic": float(f.bic - base.bic),
+            "on_bound": f.on_bound({name}),
+            "residual_rms_over_noise": f.rms,
+            "converged": f.success,
+        })
+    verdict = _verdict(problem, base, ranked, names, workers, progress)
+    return {
+        "noise": {k: float(v) for k, v in problem.noise.items()},
+        "baseline_rms_over_noise": float(np.sqrt(rss_given / problem.n)),
+        "baseline_whiteness_lag1": _lag1(base, problem),
+        "candidates": cands,
+        "verdict": verdict,
+        "_fits": {"baseline": base, **{n: f for n, f in ranked}},
+        "_problem": problem,
+    }
+
+
+def _verdict(problem, base, ranked, names, workers, progress):
+    best_name, best = ranked[0]
+    d_best = best.bic - base.bic
+    if d_best > SIGNIFICANT:
+        why = ("no candidate is significant (best " f"{best_name}: ΔBIC {d_best:.1f} > "
+               f"{SIGNIFICANT:g})")
+        if base.rms <= CONSISTENT_RMS:
+            why += "; the model already fits to the noise"
+        return {"missing_effect": None, "confidence": "none", "reason": why}
+    failures = []
+    if len(ranked) > 1 and ranked[1][1].bic - best.bic < 10.0:
+        failures.append(f"not separated from {ranked[1][0]} (ΔBIC gap "
+                        f"{ranked[1][1].bic - best.bic:.1f} < 10)")
+    bound = best.on_bound({best_name})
+    if bound:
+        failures.append(f"fitted on a bound: {', '.join(bound)}")
+    chain = [best_name]
+    complete = consistent(best, problem)
+    cur, remaining = best, [n for n in names if n != best_name]
+    depth = 0
+    while not complete and remaining and depth < GREEDY_DEPTH:
+        depth += 1
+        progress(f"completeness: searching greedily after {' + '.join(chain)}")
+        more = _fit_all(problem, cur.spec, remaining, workers, progress)
+        nxt, nf = min(more.items(), key=lambda kv: kv[1].bic)
+        if nf.bic - cur.bic > SIGNIFICANT:
+            break
+        chain.append(nxt)
+        remaining.remove(nxt)
+        cur = polish(problem, nf.spec, chain)
+        if cur.rss > nf.rss:
+            cur = nf
+        complete = consistent(cur, problem)
+    if not complete:
+        failures.append(f"partly explained by {best_name}; something outside the library "
+                        f"remains (residual {cur.rms:.2f}× noise after "
+                        f"{' + '.join(chain)})")
+    if failures:
+        return {"missing_effect": best_name, "confidence": "ambiguous",
+                "reason": "; ".join(failures), "greedy_chain": chain}
+    return {"missing_effect": best_name, "confidence": "high",
+            "reason": f"ΔBIC {d_best:.1f}; residual consistent with noise after "
+                      f"{' + '.join(chain)} ({cur.rms:.2f}× noise)", "greedy_chain": chain}

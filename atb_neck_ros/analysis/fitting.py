@@ -1,0 +1,194 @@
+"""Fitting model parameters to measured head channels (bounded least squares with restarts).
+
+The residual is every scored channel (head_fz, head_fx, head_rate when a gyro is present)
+over the fit window, each divided by its own measurement noise σ (from the quiet pre-impact
+segment), so channels in different units weigh by their information. Parameters move in
+[0, 1]-normalised coordinates inside the physiological bounds of SPEC §4.2.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from ..errors import UserError
+from ..model import ModelSpec, build, simulate
+from ..model.effects import REGISTRY
+from .channels import channels, noise_sigma
+
+FIT_CHANNELS = ("head_fz", "head_fx", "head_rate")
+WINDOW = (-0.02, 0.30)          # s around the time reference scored by the fit
+PENALTY = 1e3                   # whitened residual for a parameter set the model rejects
+
+
+@dataclass
+class Problem:
+    """Everything a fit needs, picklable (workers get a copy)."""
+
+    t: np.ndarray                 # drive stamps used (s)
+    f: np.ndarray                 # drive specific force N×3
+    chans: list                   # (name, t, measured, sigma, idx-into-t) per channel
+    t_ref: float
+    onset_threshold: float
+    n: int = 0
+    noise: dict = field(default_factory=dict)
+
+    def residual(self, spec: ModelSpec) -> np.ndarray:
+        try:
+            r = simulate(build(spec), self.t, self.f)
+        except (UserError, ValueError, ZeroDivisionError, OverflowError, FloatingPointError):
+            return np.full(self.n, PENALTY)
+        out = []
+        for name, tm, meas, sigma in self.chans:
+            pred = np.interp(tm, self.t, getattr(r, name))
+            out.append((pred - meas) / sigma)
+        res = np.concatenate(out)
+        return np.where(np.isfinite(res), res, PENALTY)
+
+
+def make_problem(run, window=WINDOW, topic="/head/imu") -> Problem:
+    chs = channels(run, topic)
+    t_end = run.t_ref + window[1]
+    keep = run.t <= t_end + 0.005
+    chans, noise = [], {}
+    for name in FIT_CHANNELS:
+        if name not in chs:
+            continue
+        ch = chs[name]
+        sigma = noise_sigma(ch, run.t_ref, run.result.t_on)
+        noise[name] = sigma
+        sel = (ch.t >= run.t_ref + window[0]) & (ch.t <= t_end)
+        chans.append((name, ch.t[sel], ch.measured[sel], sigma))
+    n = sum(len(c[1]) for c in chans)
+    return Problem(run.t[keep], run.drive[keep], chans, run.t_ref,
+                   run.cfg.spec.onset_threshold, n, noise)
+
+
+def free_params(spec: ModelSpec, extra=()) -> list:
+    """(effect, Param) pairs to fit: the fitted parameters of every enabled effect."""
+    out = []
+    for name in REGISTRY:
+        if name in spec.effects or name in extra:
+            out += [(name, p) for p in REGISTRY[name].fitted()]
+    return out
+
+
+def _apply(spec, free, z):
+    eff = {k: dict(v) for k, v in spec.effects.items()}
+    for (name, p), zi in zip(free, z):
+        eff.setdefault(name, REGISTRY[name].typical())[p.name] = p.lower + zi * (p.upper - p.lower)
+    return ModelSpec(eff, spec.onset_threshold, spec.max_step, spec.segments)
+
+
+def _z(spec, free):
+    z = []
+    for name, p in free:
+        v = spec.effects.get(name, REGISTRY[name].typical())[p.name]
+        z.append((v - p.lower) / (p.upper - p.lower))
+    return np.clip(np.array(z, float), 0.0, 1.0)
+
+
+@dataclass
+class Fit:
+    spec: ModelSpec
+    free: list
+    z: np.ndarray
+    rss: float                    # whitened residual sum of squares
+    n: int
+    jac: np.ndarray | None
+    success: bool
+    message: str = ""
+
+    @property
+    def k(self):
+        return len(self.free)
+
+    @property
+    def bic(self) -> float:
+        """Gaussian BIC with the residual variance estimated: n·ln(RSS/n) + k·ln(n)."""
+        return self.n * np.log(self.rss / self.n) + self.k * np.log(self.n)
+
+    @property
+    def rms(self) -> float:
+        return float(np.sqrt(self.rss / self.n))
+
+    def on_bound(self, effects=None, tol=2e-3) -> list:
+        """Names of fitted parameters (of ``effects`` if given) at a bound of their range."""
+        out = []
+        for (name, p), zi in zip(self.free, self.z):
+            if (effects is None or name in effects) and (zi < tol or zi > 1 - tol):
+                out.append(f"effects.{name}.{p.name}")
+        return out
+
+    def uncertainty(self) -> dict:
+        """1-σ parameter uncertainties (SI) from the Jacobian: cov = s²(JᵀJ)⁻¹."""
+        out = {}
+        if self.jac is None or self.n <= self.k:
+            return out
+        J = self.jac
+        s2 = self.rss / (self.n - self.k)
+        try:
+            cov = np.linalg.pinv(J.T @ J) * s2
+        except np.linalg.LinAlgError:
+            return out
+        for i, (name, p) in enumerate(self.free):
+            out[f"{name}.{p.name}"] = float(np.sqrt(max(cov[i, i], 0.0)) * (p.upper - p.lower))
+        return out
+
+
+def _quasi_random(k, m, seed):
+    """m points in [0, 1]^k (Halton-like, deterministic)."""
+    rng = np.random.default_rng(seed)
+    base = (np.arange(m)[:, None] + rng.random((m, k))) / m
+    for j in range(k):
+        rng.shuffle(base[:, j])
+    return base
+
+
+def fit(problem: Problem, spec: ModelSpec, free: list, starts: int = 2, probes: int = 8,
+        seed: int = 0, max_nfev: int | None = None, probe_effects=None) -> Fit:
+    """Bounded least squares of ``free`` parameters of ``spec`` (from the values in ``spec``
+    or, for newly added effects, their typical values), best of ``starts`` runs: the given
+    start plus the best of ``probes`` quasi-random points (varying only the parameters of
+    ``probe_effects`` when given, the others staying at their start)."""
+    def resid(z):
+        return problem.residual(_apply(spec, free, z))
+    z0 = _z(spec, free)
+    if not free:
+        r = resid(z0)
+        return Fit(spec, free, z0, float(r @ r), len(r), None, True, "nothing to fit")
+    candidates = [z0]
+    if starts > 1 and probes:
+        pts = _quasi_random(len(free), probes, seed)
+        if probe_effects is not None:
+            fixed = np.array([name not in probe_effects for name, _ in free])
+            pts[:, fixed] = z0[fixed]
+        costs = [float(np.sum(resid(p) ** 2)) for p in pts]
+        candidates += [pts[i] for i in np.argsort(costs)[:starts - 1]]
+    best = None
+    for zs in candidates:
+        try:
+            # RSS to ~1e-5 relative is ~0.02 in ΔBIC (n ≈ 2000): tighter buys nothing
+            sol = least_squares(resid, zs, bounds=(0.0, 1.0), diff_step=1e-4, x_scale=1.0,
+                                ftol=1e-5, xtol=1e-5, max_nfev=max_nfev or 25 * (len(free) + 1),
+                                method="trf")
+        except (ValueError, FloatingPointError) as e:
+            continue
+        rss = float(sol.fun @ sol.fun)
+        if best is None or rss < best[1]:
+            best = (sol, rss)
+    if best is None:
+        r = resid(z0)
+        return Fit(spec, free, z0, float(r @ r), len(r), None, False, "fit failed to start")
+    sol, rss = best
+    return Fit(_apply(spec, free, sol.x), free, sol.x, rss, len(sol.fun), sol.jac,
+               bool(sol.success), str(sol.message))
+
+
+def polish(problem: Problem, spec: ModelSpec, effects) -> Fit:
+    """Jointly refit the fitted parameters of ``effects`` (e.g. the ones a ladder or a greedy
+    search added one by one, each first fitted while the others were still missing)."""
+    free = [(n, p) for n in REGISTRY if n in effects for p in REGISTRY[n].fitted()]
+    return fit(problem, spec, free, starts=1)

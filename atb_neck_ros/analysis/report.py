@@ -1,0 +1,188 @@
+"""`atb-neck report`: one self-contained HTML file (plots embedded as PNG data URIs)."""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+from pathlib import Path
+
+import numpy as np
+
+from ..model import G
+from .channels import channels, display
+from .compare import compare
+from .diagnosis import diagnose
+
+CSS = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}"
+       "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;"
+       "text-align:right}th{background:#eee}.note{background:#fff3cd;padding:8px;"
+       "border:1px solid #e0c060}pre{background:#f6f6f6;padding:6px;font-size:12px}")
+
+
+def _png(fig) -> str:
+    import matplotlib.pyplot as plt
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+    plt.close(fig)
+    return ("<img src='data:image/png;base64," + base64.b64encode(buf.getvalue()).decode()
+            + "'/>")
+
+
+def _plot_channels(r, cmp_):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    chs = channels(r)
+    imgs = []
+    for name, ch in chs.items():
+        fig, (ax, ax2) = plt.subplots(2, 1, figsize=(10, 4.6), sharex=True,
+                                      gridspec_kw={"height_ratios": [3, 1.3]})
+        t_ms = (ch.t - r.t_ref) * 1e3
+        m, u = display(name, ch.measured)
+        p, _ = display(name, ch.predicted)
+        ax.plot(t_ms, m, lw=0.8, color="k", label="measured")
+        ax.plot(t_ms, p, lw=1.2, color="C3", label="predicted")
+        res, _ = display(name, ch.residual)
+        ax2.plot(t_ms, res, lw=0.8, color="C0")
+        for w in cmp_["failure_windows"]:
+            if w["channel"] == name:
+                for a_ in (ax, ax2):
+                    a_.axvspan(w["t_start"], w["t_end"], color="C1", alpha=0.15, lw=0)
+        ax.set_ylabel(f"{name} [{u}]")
+        ax2.set_ylabel(f"residual [{u}]")
+        ax2.set_xlabel(f"time from {r.ref_label} [ms]")
+        ax.set_xlim(-150, 400)
+        ax.legend(loc="upper right")
+        ax.set_title(f"{name}: measured vs predicted (shaded: failure windows)")
+        imgs.append(_png(fig))
+    return imgs
+
+
+def _plot_injury(r):
+    import matplotlib.pyplot as plt
+    inj, res = r.injury, r.result
+    tol = inj["tolerance"]
+    t_ms = (r.t - r.t_ref) * 1e3
+    fig, axs = plt.subplots(3, 1, figsize=(10, 6.5), sharex=True)
+    axs[0].plot(t_ms, inj["nij"], color="C3")
+    axs[0].axhline(tol.nij_limit, ls="--", color="k", lw=0.8)
+    axs[0].set_ylabel("Nij [1]")
+    axs[1].plot(t_ms, res.neck_fz, color="C0")
+    axs[1].axhline(tol.tension_limit, ls="--", color="k", lw=0.8)
+    axs[1].axhline(-tol.compression_limit, ls="--", color="k", lw=0.8)
+    axs[1].set_ylabel("upper-neck Fz [N]\n(+ tension)")
+    axs[2].plot(t_ms, res.neck_my, color="C2")
+    axs[2].axhline(tol.flexion_limit, ls="--", color="k", lw=0.8)
+    axs[2].axhline(-tol.extension_limit, ls="--", color="k", lw=0.8)
+    axs[2].set_ylabel("upper-neck My [N·m]\n(+ flexion)")
+    axs[2].set_xlabel(f"time from {r.ref_label} [ms]")
+    axs[0].set_title(f"injury: {tol.title} (dashed: limits)")
+    axs[0].set_xlim(-150, 400)
+    return _png(fig)
+
+
+def _plot_ranking(d):
+    import matplotlib.pyplot as plt
+    c = d["candidates"]
+    fig, ax = plt.subplots(figsize=(8, 0.4 * len(c) + 1))
+    vals = [-x["delta_bic"] for x in c]
+    ax.barh([x["effect"] for x in c][::-1], vals[::-1], color="C0")
+    ax.axvline(10, ls="--", color="k", lw=0.8)
+    ax.set_xscale("symlog", linthresh=10)
+    ax.set_xlabel("−ΔBIC against the refit baseline [1] (right of dashed: significant)")
+    ax.set_title(f"diagnosis: {d['verdict']['missing_effect']} "
+                 f"({d['verdict']['confidence']})")
+    return _png(fig)
+
+
+def _plot_ladder(steps):
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    labels = ["baseline"] + [f"+{s['added']}" for s in steps[1:]]
+    z = [display("head_fz", s["rms"]["head_fz"])[0] for s in steps]
+    ax.plot(range(len(z)), z, "o-", color="C3")
+    noise = steps[0].get("noise", {}).get("head_fz")
+    if noise:
+        ax.axhline(display("head_fz", noise)[0], ls="--", color="k", lw=0.8,
+                   label="head-z noise σ")
+        ax.legend()
+    ax.set_xticks(range(len(z)), labels, rotation=15)
+    ax.set_ylabel("head-z RMS error [G]")
+    ax.set_title("the error ladder")
+    return _png(fig)
+
+
+def _table(cmp_):
+    rows = ["<tr><th>channel</th><th>RMS</th><th>peak meas.</th><th>peak pred.</th>"
+            "<th>Δpeak %</th><th>Δt peak [ms]</th><th>S&amp;G M</th><th>S&amp;G P</th>"
+            "<th>S&amp;G C</th><th>ISO Z</th><th>ISO E<sub>P</sub></th><th>ISO E<sub>M</sub>"
+            "</th><th>ISO E<sub>S</sub></th><th>ISO R</th><th>rating</th></tr>"]
+    for name, m in cmp_["channels"].items():
+        rms, u = display(name, m["rms"])
+        pm, _ = display(name, m["peak_measured"])
+        pp, _ = display(name, m["peak_predicted"])
+        sg, iso = m["sprague_geers"], m["iso18571"]
+        f = (lambda v: "n/a" if v is None else f"{v:.3f}")
+        rows.append(f"<tr><td>{name}</td><td>{rms:.3f} {u}</td><td>{pm:.3f} {u}</td>"
+                    f"<td>{pp:.3f} {u}</td><td>{f(m['peak_error_pct'])}</td>"
+                    f"<td>{m['peak_time_error_ms']:.1f}</td><td>{f(sg['M'])}</td>"
+                    f"<td>{f(sg['P'])}</td><td>{f(sg['C'])}</td><td>{iso['corridor']:.3f}</td>"
+                    f"<td>{iso['phase']:.3f}</td><td>{iso['magnitude']:.3f}</td>"
+                    f"<td>{iso['slope']:.3f}</td><td>{iso['overall']:.3f}</td>"
+                    f"<td>{iso['rating']}</td></tr>")
+    return "<table>" + "".join(rows) + "</table>"
+
+
+def write_report(r, out, ladder: bool = False, progress=None) -> Path:
+    from .. import config as cfgmod
+    from .runs import summary
+    progress = progress or (lambda m: None)
+    cmp_ = compare(r)
+    s = summary(r)
+    parts = [f"<html><head><meta charset='utf-8'><title>atb_neck report</title>"
+             f"<style>{CSS}</style></head><body><h1>Head/neck model vs test</h1>",
+             f"<p>bag <code>{html.escape(str(r.bag.path))}</code>, config "
+             f"<code>{html.escape(r.cfg.source)}</code>, drive <code>{r.drive_topic}</code>; "
+             f"time from {r.ref_label}; curves SAE J211 CFC 60.</p>"]
+    if r.reconstruction:
+        parts.append(f"<p class='note'>This bag is {html.escape(r.reconstruction)}.</p>")
+    parts.append("<h2>Metrics</h2>" + _table(cmp_))
+    if cmp_["out_of_scope"]:
+        parts.append("<p>Out of model scope (not failures): " + "; ".join(
+            f"{k}: {html.escape(v)}" for k, v in cmp_["out_of_scope"].items()) + "</p>")
+    parts.append("<h2>Channels</h2>" + "".join(_plot_channels(r, cmp_)))
+    inj = s["injury"]
+    parts.append(f"<h2>Injury</h2><p>peak Nij {inj['nij_peak']:.3f} ({inj['nij_mode']}) at "
+                 f"{inj['nij_t_ms']:.1f} ms; DRI {inj['dri'] or 0:.2f} (from "
+                 f"{inj['dri_channel']}); minimum margins: axial "
+                 f"{inj['min_margin_axial_N']['value']:.0f} N at "
+                 f"{inj['min_margin_axial_N']['t_ms']:.0f} ms, moment "
+                 f"{inj['min_margin_moment_Nm']['value']:.1f} N·m at "
+                 f"{inj['min_margin_moment_Nm']['t_ms']:.0f} ms, 1 − Nij "
+                 f"{inj['min_margin_nij']['value']:.3f}.</p>" + _plot_injury(r))
+    progress("diagnosing (fits every candidate effect)")
+    d = diagnose(r, progress=lambda m: progress("  " + m))
+    v = d["verdict"]
+    parts.append(f"<h2>Diagnosis</h2><p>verdict: <b>{v['missing_effect']}</b> "
+                 f"({v['confidence']}): {html.escape(v.get('reason', ''))}</p>"
+                 + _plot_ranking(d))
+    if ladder:
+        from .ladder import ladder as run_ladder
+        steps = run_ladder(r, progress=progress)
+        parts.append("<h2>Ladder</h2>" + _plot_ladder(steps) + "<table><tr><th>step</th>"
+                     "<th>added</th><th>confidence</th><th>head-z RMS [G]</th></tr>")
+        for k, st in enumerate(steps):
+            parts.append(f"<tr><td>{k}</td><td>{st['added'] or 'baseline'}</td>"
+                         f"<td>{st['confidence'] or ''}</td>"
+                         f"<td>{st['rms']['head_fz'] / G:.4f}</td></tr>")
+        parts.append("</table>")
+        for k, st in enumerate(steps):
+            flat = cfgmod.to_params(st["config"])
+            on = {k_: v_ for k_, v_ in flat.items() if k_.startswith("effects.") and
+                  k_.split(".")[1] in st["config"].spec.effects}
+            parts.append(f"<h3>step {k} config</h3><pre>" + html.escape(
+                "\n".join(f"{k_}: {v_}" for k_, v_ in on.items())) + "</pre>")
+    parts.append("</body></html>")
+    Path(out).write_text("".join(parts))
+    return Path(out)

@@ -1,0 +1,175 @@
+"""`atb-neck compare | diagnose | fit | report`: thin shells over atb_neck_ros.analysis."""
+
+from __future__ import annotations
+
+import json
+import sys
+from dataclasses import replace
+
+import numpy as np
+
+from .errors import UserError
+
+
+def _run(a, spec=None):
+    from . import config
+    from .analysis.runs import run
+    cfg = config.load(a.config)
+    if getattr(a, "drive", None):
+        cfg = replace(cfg, drive_topic=a.drive)
+    return cfg, run(cfg, a.bag, spec=spec)
+
+
+def _jsonable(o):
+    if isinstance(o, dict):
+        return {k: _jsonable(v) for k, v in o.items() if not str(k).startswith("_")}
+    if isinstance(o, (list, tuple)):
+        return [_jsonable(v) for v in o]
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    return o
+
+
+def cmd_compare(a) -> int:
+    from .analysis.channels import display
+    from .analysis.compare import compare
+    _, r = _run(a)
+    c = compare(r, cfc=None if a.cfc == 0 else a.cfc)
+    if a.json:
+        print(json.dumps(_jsonable(c), indent=2))
+        return 0
+    print(f"compare {c['bag']} with {c['config']} (drive {c['drive_topic']}), time from "
+          f"{c['time_reference']}, CFC {c['filter']['sae_j211_cfc']}")
+    if c.get("provenance"):
+        print(f"note: this bag is {c['provenance']}")
+    print(f"{'channel':10s} {'RMS':>12s} {'peak meas':>12s} {'peak pred':>12s} {'Δpeak %':>8s} "
+          f"{'Δt ms':>7s} {'S&G C':>6s} {'ISO R':>6s} rating")
+    for name, m in c["channels"].items():
+        rms, u = display(name, m["rms"])
+        pm, _ = display(name, m["peak_measured"])
+        pp, _ = display(name, m["peak_predicted"])
+        sg = m["sprague_geers"]["C"]
+        pct = m["peak_error_pct"]
+        print(f"{name:10s} {rms:8.3f} {u:3s} {pm:8.3f} {u:3s} {pp:8.3f} {u:3s} "
+              f"{'' if pct is None else f'{pct:8.1f}'} {m['peak_time_error_ms']:7.1f} "
+              f"{'  n/a' if sg is None else f'{sg:6.3f}'} {m['iso18571']['overall']:6.3f} "
+              f"{m['iso18571']['rating']}")
+    for name, why in c["out_of_scope"].items():
+        print(f"{name:10s} out of model scope: {why}")
+    print("failure windows (residual above 3× the pre-impact noise floor), by residual energy:")
+    for w in c["failure_windows"][:8]:
+        print(f"  {w['channel']:10s} {w['t_start']:7.1f} .. {w['t_end']:7.1f} ms")
+    return 0
+
+
+def cmd_diagnose(a) -> int:
+    from . import config
+    from .analysis.diagnosis import diagnose
+    from .analysis.compare import compare
+    cfg, r = _run(a)
+    d = diagnose(r)
+    c = compare(r)
+    out = {"baseline": {"rms": {k: v["rms"] for k, v in c["channels"].items()},
+                        "iso18571": {k: v["iso18571"] for k, v in c["channels"].items()}},
+           "failure_windows": [{k: w[k] for k in ("channel", "t_start", "t_end")}
+                               for w in c["failure_windows"]],
+           **{k: v for k, v in d.items() if not k.startswith("_")}}
+    if r.reconstruction:
+        out["provenance"] = r.reconstruction
+    if a.write_config:
+        v = d["verdict"]
+        if v["missing_effect"] is None:
+            print(f"diagnose: verdict 'none'; {a.write_config} not written", file=sys.stderr)
+        else:
+            f = d["_fits"][v["missing_effect"]]
+            base = d["_fits"]["baseline"]
+            if f.rss >= base.rss:
+                print("diagnose: the fit did not improve on the baseline; config not written",
+                      file=sys.stderr)
+            else:
+                config.dump(cfg.with_spec(f.spec), a.write_config,
+                            header=f"{cfg.source} + {v['missing_effect']} fitted by atb-neck "
+                                   f"diagnose on {a.bag} (confidence {v['confidence']})")
+                print(f"diagnose: wrote {a.write_config}", file=sys.stderr)
+    if a.json:
+        print(json.dumps(_jsonable(out), indent=2))
+    else:
+        v = out["verdict"]
+        print(f"verdict: {v['missing_effect']} ({v['confidence']}): {v.get('reason', '')}")
+        for c_ in out["candidates"]:
+            print(f"  {c_['effect']:24s} ΔBIC {c_['delta_bic']:10.1f}  explained "
+                  f"{100 * c_['explained_fraction']:5.1f} %  residual "
+                  f"{c_['residual_rms_over_noise']:.2f}× noise")
+    return 0
+
+
+def cmd_fit(a) -> int:
+    from . import config
+    from .analysis.fitting import fit, free_params, make_problem
+    from .model.effects import REGISTRY
+    cfg, r = _run(a)
+    problem = make_problem(r)
+    free = free_params(cfg.spec)
+    if a.params:
+        wanted, free = set(a.params), []
+        for key in a.params:
+            parts = key.replace("effects.", "").split(".")
+            if len(parts) != 2 or parts[0] not in cfg.spec.effects:
+                raise UserError(f"--params {key}: not a parameter of an enabled effect")
+            free.append((parts[0], REGISTRY[parts[0]].param(parts[1])))
+        del wanted
+    print(f"fit: {len(free)} parameters on {problem.n} samples", file=sys.stderr)
+    r0 = problem.residual(cfg.spec)
+    f = fit(problem, cfg.spec, free, starts=3, probes=10)
+    unc = f.uncertainty()
+    improved = f.rss < float(r0 @ r0)
+    for name, p in free:
+        v = f.spec.effects[name][p.name]
+        s = unc.get(f"{name}.{p.name}")
+        ci = f" ± {1.96 * s:.4g} (95 %)" if s is not None else ""
+        print(f"effects.{name}.{p.name} = {v:.6g}{ci} {p.unit}"
+              + ("  [on a bound]" if f"effects.{name}.{p.name}" in f.on_bound() else ""))
+    print(f"residual {np.sqrt(float(r0 @ r0) / problem.n):.2f}× noise -> {f.rms:.2f}× noise"
+          + ("" if f.success else f" (did not converge: {f.message})"))
+    if not improved or not f.success:
+        print("fit: no improvement or no convergence; keeping the original config",
+              file=sys.stderr)
+        return 1
+    out = a.output or a.config
+    config.dump(cfg.with_spec(f.spec), out, header=f"{cfg.source} refit by atb-neck fit on {a.bag}")
+    print(f"fit: wrote {out}", file=sys.stderr)
+    return 0
+
+
+def cmd_report(a) -> int:
+    from .analysis.report import write_report
+    cfg, r = _run(a)
+    write_report(r, a.output, ladder=a.ladder, progress=lambda m: print(f"report: {m}",
+                                                                        file=sys.stderr))
+    print(f"report: wrote {a.output}", file=sys.stderr)
+    return 0
+
+
+def add_commands(sub) -> None:
+    for name, fn, hlp in (("compare", cmd_compare, "metrics and failure windows vs measured"),
+                          ("diagnose", cmd_diagnose, "which library effect is missing"),
+                          ("fit", cmd_fit, "refit parameters of a config"),
+                          ("report", cmd_report, "self-contained HTML report")):
+        s = sub.add_parser(name, help=hlp)
+        s.add_argument("bag")
+        s.add_argument("--config", required=True)
+        s.add_argument("--drive", help="drive topic (default: the config's drive_topic)")
+        if name == "compare":
+            s.add_argument("--json", action="store_true")
+            s.add_argument("--cfc", type=float, default=60.0,
+                           help="SAE J211 class for both curves (0 = unfiltered; default 60)")
+        if name == "diagnose":
+            s.add_argument("--json", action="store_true")
+            s.add_argument("--write-config", metavar="OUT")
+        if name == "fit":
+            s.add_argument("--params", nargs="*", help="e.g. effects.slip_joint.k1")
+            s.add_argument("-o", "--output", help="config to write (default: overwrite CFG)")
+        if name == "report":
+            s.add_argument("-o", "--output", required=True)
+            s.add_argument("--ladder", action="store_true")
+        s.set_defaults(func=fn)
