@@ -150,7 +150,35 @@ def cmd_report(a) -> int:
     return 0
 
 
+def cmd_ladder(a) -> int:
+    from . import config
+    from .analysis.channels import display
+    from .analysis.ladder import ladder
+    cfg, r = _run(a)
+    steps = ladder(r, progress=lambda m: print(f"ladder: {m}", file=sys.stderr, flush=True))
+    for k, st in enumerate(steps):
+        z, u = display("head_fz", st["rms"]["head_fz"])
+        print(f"step {k}: {st['added'] or 'baseline':24s} head-z RMS {z:.4f} {u}, all "
+              f"channels {st.get('total_rms_over_noise', float('nan')):.2f}× noise"
+              + (f"  ({st['confidence']})" if st["confidence"] else ""))
+    print(steps[-1].get("stop", ""))
+    if a.write_config:
+        added = " + ".join(s_["added"] for s_ in steps[1:]) or "nothing"
+        prov = r.reconstruction
+        config.dump(steps[-1]["config"], a.write_config, header=(
+            f"{cfg.source} + {added}: the diagnose -> add ladder of atb-neck on {a.bag}"
+            + (f"\n(the bag is {prov})" if prov else "")))
+        print(f"ladder: wrote {a.write_config}", file=sys.stderr)
+    return 0
+
+
 def add_commands(sub) -> None:
+    s = sub.add_parser("ladder", help="diagnose -> add -> ... until the verdict is none")
+    s.add_argument("bag")
+    s.add_argument("--config", required=True)
+    s.add_argument("--drive")
+    s.add_argument("--write-config", metavar="OUT")
+    s.set_defaults(func=cmd_ladder)
     for name, fn, hlp in (("compare", cmd_compare, "metrics and failure windows vs measured"),
                           ("diagnose", cmd_diagnose, "which library effect is missing"),
                           ("fit", cmd_fit, "refit parameters of a config"),

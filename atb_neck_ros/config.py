@@ -220,3 +220,15 @@ def describe(key: str) -> str:
     if key in SCALARS:
         return f"[{SCALARS[key][1]}]"
     return key
+
+
+def config_for_overrides(effects_given: bool) -> Config:
+    """The node's declared defaults: the default config, or — when the user's parameters say
+    anything about the effects — the same with every effect disabled (typical values kept)."""
+    cfg = default_config()
+    if not effects_given:
+        return cfg
+    disabled = {n: dict(cfg.spec.effects.get(n) or cfg.disabled.get(n) or e.typical())
+                for n, e in REGISTRY.items()}
+    return replace(cfg, spec=ModelSpec({}, cfg.spec.onset_threshold, cfg.spec.max_step,
+                                       cfg.spec.segments), disabled=disabled)

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..model.effects import REGISTRY
-from .fitting import Fit, fit, make_problem, polish
+from .fitting import Fit, _z, fit, make_problem
 
 SIGNIFICANT = -10.0
 CONSISTENT_RMS = 1.3
@@ -66,14 +66,22 @@ def _init(problem):
 
 
 def _fit_candidate(args):
-    base_spec, name = args
+    """Search the candidate's own parameters (restarts), then, when earlier additions are to
+    be re-estimated, a short joint refinement of all of them from there."""
+    base_spec, name, refit = args
     spec = base_spec.with_effect(name, REGISTRY[name].typical())
-    free = [(name, p) for p in REGISTRY[name].fitted()]
-    return name, fit(_PROBLEM, spec, free, starts=2, probes=12)
+    own = [(name, p) for p in REGISTRY[name].fitted()]
+    f = fit(_PROBLEM, spec, own, starts=2, probes=12)
+    if refit:
+        joint = own + [(n, p) for n in REGISTRY if n in refit for p in REGISTRY[n].fitted()]
+        j = fit(_PROBLEM, f.spec, joint, starts=1, probes=0, max_nfev=10)
+        f = j if j.rss <= f.rss else Fit(f.spec, joint, _z(f.spec, joint), f.rss, f.n, None,
+                                         f.success, f.message)
+    return name, f
 
 
-def _fit_all(problem, base_spec, names, workers, progress):
-    jobs = [(base_spec, n) for n in names]
+def _fit_all(problem, base_spec, names, workers, progress, refit=()):
+    jobs = [(base_spec, n, tuple(refit)) for n in names]
     out = {}
     if workers > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(workers, initializer=_init, initargs=(problem,)) as ex:
@@ -93,9 +101,14 @@ def _params_of(fit_: Fit, name):
     return dict(fit_.spec.effects[name])
 
 
-def diagnose(run, workers: int | None = None, progress=None) -> dict:
+def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     """Diagnose the config of ``run`` against its bag. Returns the SPEC §6 JSON object plus
-    ``_fits`` (internal, for --write-config and reports)."""
+    ``_fits`` (internal, for --write-config and reports).
+
+    ``refit``: effects of the config whose parameters are re-estimated jointly with every
+    candidate (the ladder passes the effects it added itself; the user's own config values
+    are otherwise taken as known). The greedy completeness search does the same with the
+    effects it adds."""
     progress = progress or (lambda msg: print(f"diagnose: {msg}", file=sys.stderr, flush=True))
     workers = workers or min(2, os.cpu_count() or 1)
     spec = run.cfg.spec
@@ -108,7 +121,7 @@ def diagnose(run, workers: int | None = None, progress=None) -> dict:
     rss_given = float(r0 @ r0)
     base = Fit(spec, [], np.zeros(0), rss_given, problem.n, None, True, "baseline as given")
     progress(f"fitting {len(names)} candidates: {', '.join(names)}")
-    fits = _fit_all(problem, base.spec, names, workers, progress)
+    fits = _fit_all(problem, base.spec, names, workers, progress, refit)
     ranked = sorted(fits.items(), key=lambda kv: kv[1].bic)
     cands = []
     for name, f in ranked:
@@ -123,7 +136,7 @@ def diagnose(run, workers: int | None = None, progress=None) -> dict:
             "residual_rms_over_noise": f.rms,
             "converged": f.success,
         })
-    verdict = _verdict(problem, base, ranked, names, workers, progress)
+    verdict = _verdict(problem, base, ranked, names, workers, progress, tuple(refit))
     return {
         "noise": {k: float(v) for k, v in problem.noise.items()},
         "baseline_rms_over_noise": float(np.sqrt(rss_given / problem.n)),
@@ -135,7 +148,7 @@ def diagnose(run, workers: int | None = None, progress=None) -> dict:
     }
 
 
-def _verdict(problem, base, ranked, names, workers, progress):
+def _verdict(problem, base, ranked, names, workers, progress, refit=()):
     best_name, best = ranked[0]
     d_best = best.bic - base.bic
     if d_best > SIGNIFICANT:
@@ -153,20 +166,21 @@ def _verdict(problem, base, ranked, names, workers, progress):
         failures.append(f"fitted on a bound: {', '.join(bound)}")
     chain = [best_name]
     complete = consistent(best, problem)
-    cur, remaining = best, [n for n in names if n != best_name]
+    cur = best
+    # greedy continuation: refit every remaining candidate jointly with the chain so far (an
+    # effect insignificant alone can matter once another is in: muscle after seat coupling)
+    remaining = [n for n, _ in ranked[1:]]
     depth = 0
     while not complete and remaining and depth < GREEDY_DEPTH:
         depth += 1
         progress(f"completeness: searching greedily after {' + '.join(chain)}")
-        more = _fit_all(problem, cur.spec, remaining, workers, progress)
+        more = _fit_all(problem, cur.spec, remaining, workers, progress, refit + tuple(chain))
         nxt, nf = min(more.items(), key=lambda kv: kv[1].bic)
         if nf.bic - cur.bic > SIGNIFICANT:
             break
         chain.append(nxt)
         remaining.remove(nxt)
-        cur = polish(problem, nf.spec, chain)
-        if cur.rss > nf.rss:
-            cur = nf
+        cur = nf
         complete = consistent(cur, problem)
     if not complete:
         failures.append(f"partly explained by {best_name}; something outside the library "

@@ -47,6 +47,13 @@ class Problem:
         res = np.concatenate(out)
         return np.where(np.isfinite(res), res, PENALTY)
 
+    def coarse(self, every: int = 2) -> "Problem":
+        """The same problem on every ``every``-th drive and measured sample: the search runs
+        here (the same model code, RK4 at twice the step), the final refinement on self."""
+        chans = [(n, tm[::every], m[::every], s) for n, tm, m, s in self.chans]
+        return Problem(self.t[::every], self.f[::every], chans, self.t_ref,
+                       self.onset_threshold, sum(len(c[1]) for c in chans), self.noise)
+
 
 def make_problem(run, window=WINDOW, topic="/head/imu") -> Problem:
     chs = channels(run, topic)
@@ -148,7 +155,8 @@ def _quasi_random(k, m, seed):
 
 
 def fit(problem: Problem, spec: ModelSpec, free: list, starts: int = 2, probes: int = 8,
-        seed: int = 0, max_nfev: int | None = None, probe_effects=None) -> Fit:
+        seed: int = 0, max_nfev: int | None = None, probe_effects=None,
+        coarse: bool = True) -> Fit:
     """Bounded least squares of ``free`` parameters of ``spec`` (from the values in ``spec``
     or, for newly added effects, their typical values), best of ``starts`` runs: the given
     start plus the best of ``probes`` quasi-random points (varying only the parameters of
@@ -159,6 +167,12 @@ def fit(problem: Problem, spec: ModelSpec, free: list, starts: int = 2, probes: 
     if not free:
         r = resid(z0)
         return Fit(spec, free, z0, float(r @ r), len(r), None, True, "nothing to fit")
+    if coarse and problem.n > 400:
+        # search at half the rate, then refine on the full record from the coarse optimum
+        c = fit(problem.coarse(), spec, free, starts, probes, seed, max_nfev, probe_effects,
+                coarse=False)
+        return fit(problem, c.spec, free, starts=1, probes=0, max_nfev=3,
+                   coarse=False)
     candidates = [z0]
     if starts > 1 and probes:
         pts = _quasi_random(len(free), probes, seed)
@@ -186,9 +200,3 @@ def fit(problem: Problem, spec: ModelSpec, free: list, starts: int = 2, probes: 
     return Fit(_apply(spec, free, sol.x), free, sol.x, rss, len(sol.fun), sol.jac,
                bool(sol.success), str(sol.message))
 
-
-def polish(problem: Problem, spec: ModelSpec, effects) -> Fit:
-    """Jointly refit the fitted parameters of ``effects`` (e.g. the ones a ladder or a greedy
-    search added one by one, each first fitted while the others were still missing)."""
-    free = [(n, p) for n in REGISTRY if n in effects for p in REGISTRY[n].fitted()]
-    return fit(problem, spec, free, starts=1)

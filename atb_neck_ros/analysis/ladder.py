@@ -1,8 +1,9 @@
 """The modelling loop made explicit: baseline → +effect → +effect … until diagnosis says none.
 
 Each step diagnoses the current config, adds the best candidate at its fitted values when it is
-significant (ΔBIC ≤ −10; its confidence is recorded), re-polishes jointly every effect the
-ladder has added so far (the config's own values stay as given), and measures the error again.
+significant (ΔBIC ≤ −10; its confidence is recorded) and measures the error again. From step 2
+on, every candidate is fitted jointly with the effects the ladder has already added (each was
+first fitted while the others were still missing); the config's own values stay as given.
 """
 
 from __future__ import annotations
@@ -12,7 +13,6 @@ from dataclasses import replace
 import numpy as np
 
 from .diagnosis import SIGNIFICANT, diagnose
-from .fitting import polish
 from .runs import run as run_config
 
 
@@ -25,8 +25,10 @@ def _rms(r):
     return out
 
 
-def ladder(r0, max_steps: int = 5, progress=None):
-    """Steps [{config, added, confidence, reason, rms, rms_over_noise}], baseline first."""
+def ladder(r0, max_steps: int = 5, progress=None, first=None):
+    """Steps [{config, added, confidence, reason, rms (per channel, SI), total_rms_over_noise
+    (all scored channels, noise-whitened: what the fits minimise), noise}], baseline first. ``first``: a
+    diagnosis of ``r0`` already made (the report's), reused for step 1."""
     progress = progress or (lambda m: None)
     cfg, cur = r0.cfg, r0
     steps = [{"config": cfg, "added": None, "confidence": None, "reason": "baseline",
@@ -34,25 +36,24 @@ def ladder(r0, max_steps: int = 5, progress=None):
     for k in range(max_steps):
         progress(f"ladder step {k + 1}: diagnosing {', '.join(cfg.spec.effects)}")
         try:
-            d = diagnose(cur, progress=lambda m: progress("  " + m))
+            added = [st["added"] for st in steps[1:]]
+            d = first if (k == 0 and first is not None) else \
+                diagnose(cur, progress=lambda m: progress("  " + m), refit=added)
         except Exception as e:  # noqa: BLE001 - "nothing left to test" ends the ladder
             steps[-1]["stop"] = str(e)
             break
         steps[-1]["noise"] = d["noise"]
+        if len(steps) == 1:
+            steps[0]["total_rms_over_noise"] = d["baseline_rms_over_noise"]
         v = d["verdict"]
         best = d["candidates"][0]
         if v["missing_effect"] is None or best["delta_bic"] > SIGNIFICANT:
             steps[-1]["stop"] = f"verdict none: {v['reason']}"
             break
-        f = d["_fits"][v["missing_effect"]]
-        added = [st["added"] for st in steps[1:]] + [v["missing_effect"]]
-        if len(added) > 1:                  # re-polish everything the ladder has added
-            progress(f"  polishing {', '.join(added)} jointly")
-            p = polish(d["_problem"], f.spec, added)
-            f = p if p.rss < f.rss else f
+        f = d["_fits"][v["missing_effect"]]      # fitted jointly with the earlier additions
         cfg = cfg.with_spec(f.spec)
         cur = run_config(cfg, r0.bag.path, r0.drive_topic)
         steps.append({"config": cfg, "added": v["missing_effect"],
                       "confidence": v["confidence"], "reason": v.get("reason", ""),
-                      "rms": _rms(cur), "diagnosis": d})
+                      "rms": _rms(cur), "total_rms_over_noise": f.rms, "diagnosis": d})
     return steps

@@ -169,7 +169,7 @@ def write_report(r, out, ladder: bool = False, progress=None) -> Path:
                  + _plot_ranking(d))
     if ladder:
         from .ladder import ladder as run_ladder
-        steps = run_ladder(r, progress=progress)
+        steps = run_ladder(r, progress=progress, first=d)
         parts.append("<h2>Ladder</h2>" + _plot_ladder(steps) + "<table><tr><th>step</th>"
                      "<th>added</th><th>confidence</th><th>head-z RMS [G]</th></tr>")
         for k, st in enumerate(steps):

@@ -36,8 +36,12 @@ def chain_terms(seg, th1, th2, w1, wp, fx, fz):
     geo = (w, v) the OC and OC→head-CG vectors in the torso frame. ``w1`` = θ̇1, ``wp`` = φ̇.
     """
     mN, IN, mH, IH = seg.neck_mass, seg.neck_inertia, seg.head_mass, seg.head_inertia
-    ux, uz = rotate(th1, *seg.c7t1_to_neck_cg)
-    wx, wz = rotate(th1, *seg.c7t1_to_oc)
+    if th1 == 0.0:                                  # neck pitch locked: R(0) = I
+        ux, uz = seg.c7t1_to_neck_cg
+        wx, wz = seg.c7t1_to_oc
+    else:
+        ux, uz = rotate(th1, *seg.c7t1_to_neck_cg)
+        wx, wz = rotate(th1, *seg.c7t1_to_oc)
     vx, vz = rotate(th1 + th2, *seg.oc_to_head_cg)
     ax, az = wx + vx, wz + vz                      # C7-T1 -> head CG
     M = (mN + mH,
@@ -71,10 +75,10 @@ def solve_free(M, b, free):
         out = [0.0, 0.0, 0.0]
         out[i] = b[i] / (M00, M11, M22)[i]
         return tuple(out)
-    full = ((M00, M01, M02), (M01, M11, M12), (M02, M12, M22))
     if n == 2:
         i, j = free
-        a, bb, d = full[i][i], full[i][j], full[j][j]
+        a, d = (M00, M11, M22)[i], (M00, M11, M22)[j]
+        bb = M01 if (i, j) == (0, 1) else (M02 if (i, j) == (0, 2) else M12)
         det = a * d - bb * bb
         xi = (d * b[i] - bb * b[j]) / det
         xj = (a * b[j] - bb * b[i]) / det

@@ -31,4 +31,4 @@ L7 = Segments()
 # The photogrammetry target on the oxygen mask, from the head IMU point in the head frame (m).
 # Not in the thesis; a reconstruction assumption (mouth/nose level, ahead of the head CG),
 # used by the L7 generator and by the head_disp comparison channel alike.
-IMU_TO_MASK_TARGET = (0.137971, 0.046698)
+IMU_TO_MASK_TARGET = (0.144935, 0.046661)

@@ -1,9 +1,10 @@
 """Initial state, onset detection and fixed-step integration; one step for node and batch.
 
 * Initial state: static equilibrium under the first drive sample (q̇ = 0), root solve
-  (MINPACK hybr) from q = 0 (SPEC §4); free fall gives q = 0. Where that solve finds no root
-  (zero joint stiffness with a forward force: thesis model i), our reading is a gradient-flow
-  relaxation from q = 0 to the nearest stable equilibrium, polished by the same solve.
+  (MINPACK hybr) from q = 0 (SPEC §4); free fall gives q = 0. Where that solve finds no root,
+  or only an unstable one (zero joint stiffness, thesis model i: the balanced posture), our
+  reading is a gradient-flow relaxation from q ≈ 0 to a stable equilibrium (for model i at
+  1 G: the head sagged onto its stops), polished by the same solve.
 * Onset t_on: first time the drive specific-force magnitude |f| (all three axes) exceeds
   ``onset_threshold``, linearly interpolated between samples (SPEC §4).
 * Integration: the drive is linearly interpolated inside each sample interval and integrated
@@ -266,13 +267,15 @@ class Simulator:
 
         tol = 1e-6 * (1 + abs(fx) + abs(fz))
         sol = root(residual, np.zeros(len(free)), method="hybr")
+        if sol.success and np.all(np.abs(residual(sol.x)) < tol) and not _stable(residual, sol.x):
+            sol.success = False     # a balanced, unstable posture (zero stiffness): relax
         if not sol.success or not np.all(np.abs(residual(sol.x)) < tol):
             # No root reachable from q = 0 (e.g. zero joint stiffness, thesis model i, with a
             # forward specific force): relax along the generalised force (a gradient flow of
             # the potential, so it ends in a stable equilibrium), then polish with the solve.
             mobility = 1.0 / np.array([(M_TOTAL_HINT, 0.05, 0.05)[i] for i in free])
             flow = solve_ivp(lambda _, q: mobility * np.array(residual(q)), (0.0, 50.0),
-                             np.zeros(len(free)), method="LSODA", rtol=1e-8, atol=1e-10)
+                             np.full(len(free), 1e-4), method="LSODA", rtol=1e-8, atol=1e-10)
             sol = root(residual, flow.y[:, -1], method="hybr")
             if not sol.success or not np.all(np.abs(residual(sol.x)) < tol):
                 raise UserError("no static equilibrium found under the first drive sample "
@@ -281,6 +284,17 @@ class Simulator:
 
     def _outputs(self, t, x, fx, fz):
         return self._output_row(t, x, fx, fz, self.t_on)
+
+def _stable(residual, q, h=1e-6) -> bool:
+    """Static stability at an equilibrium: the stiffness −∂Q/∂q is positive definite."""
+    n = len(q)
+    J = np.empty((n, n))
+    for j in range(n):
+        dq = np.zeros(n)
+        dq[j] = h
+        J[:, j] = (np.array(residual(q + dq)) - np.array(residual(q - dq))) / (2 * h)
+    return bool(np.all(np.linalg.eigvalsh(-0.5 * (J + J.T)) > 0.0))
+
 
 @dataclass
 class Result:

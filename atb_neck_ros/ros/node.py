@@ -43,7 +43,11 @@ LIMIT = 1e6          # |specific force| above this (m/s², ~1e5 G) is not a meas
 class HeadNeckNode(Node):
     def __init__(self):
         super().__init__(cfgmod.NODE_NAME)
-        defaults = cfgmod.to_params(cfgmod.default_config())
+        # A params file that says anything about the effects defines the model: effects it
+        # does not enable are absent (not inherited from the default, l7_fitted.yaml).
+        overrides = getattr(self, "_parameter_overrides", {}) or {}
+        given = any(str(k).startswith("effects.") for k in overrides)
+        defaults = cfgmod.to_params(cfgmod.config_for_overrides(given))
         for key, value in defaults.items():
             self.declare_parameter(key, value, ParameterDescriptor(
                 dynamic_typing=True, description=cfgmod.describe(key)))

@@ -3,7 +3,8 @@
 Published targets (thesis ch. 5–6, SPEC §4.4; time from impact, Z gravity removed):
 seat Z 10.0 G; chest Z 11.26 G; head Z 15.66 G at 81 ms; head X 2.43 G at 61 ms; head Y 2.76 G
 at 111 ms; head rotation 2.86°; mask displacement 1.585 in at 94 ms; chest 0.544 in at 86 ms;
-and model (iii) driven by the chest: 15.01 G at 80 ms, head displacement 1.2 in.
+and driven by the chest, model (iii): 15.01 G at 80 ms, head displacement 1.2 in; model (i):
+head rotation 75.25°.
 """
 
 from __future__ import annotations
@@ -23,12 +24,29 @@ HEAD_PITCH_FIXED = dict(S2=1854.54, S3=0.0, S4=0.7, S5=0.436332, V2=0.0, V3=0.1)
 LATERAL = dict(t_peak=0.111, width=0.070, amplitude=2.76 * G)   # out-of-plane head Y
 
 # calibrated by calibrate() (see `atb-neck make-bags --calibrate`); fixed so bags are stable
-CALIBRATED = {"rise": 0.073491, "fall": 0.073429, "jerk": 0.053526, "hold": 0.001369,
-              "x_amp": 21.530064, "x_peak": 0.041154, "x_width": 0.245531,
-              "omega": 91.465253, "zeta": 0.460209, "t_delay": 0.055955, "tau": 0.041137,
-              "K_m": 49237.045494, "C_m": 54.246539, "S1": 63.669893, "V1": 10.166299,
-              "seat_peak_G": 10.03629, "c2": 598.906446, "mask_dx": 0.137971,
-              "mask_dz": 0.046698, "spike_G": 3.147208, "spike_width": 0.021498}
+CALIBRATED = {
+    "rise": 0.075821,
+    "fall": 0.08108,
+    "jerk": 0.047245,
+    "hold": 0.000736,
+    "x_amp": 19.458057,
+    "x_peak": 0.050006,
+    "x_width": 0.234059,
+    "omega": 91.995792,
+    "zeta": 0.40352,
+    "t_delay": 0.054197,
+    "tau": 0.030133,
+    "K_m": 42472.37353,
+    "C_m": 302.671107,
+    "S1": 27.730312,
+    "V1": 7.441032,
+    "seat_peak_G": 10.077247,
+    "c2": 543.636917,
+    "mask_dx": 0.144935,
+    "mask_dz": 0.046661,
+    "spike_G": 1.960771,
+    "spike_width": 0.028853,
+}
 TARGETS = {  # name: (value, scale used by the calibration = a third of the test tolerance)
     "seat_z_G": (10.0, 0.1), "chest_z_G": (11.26, 0.067),
     "head_z_G": (15.66, 0.1), "head_z_ms": (81.0, 0.67),
@@ -37,6 +55,7 @@ TARGETS = {  # name: (value, scale used by the calibration = a third of the test
     "mask_in": (1.585, 0.033), "mask_ms": (94.0, 1.67),
     "chest_in": (0.544, 0.0167), "chest_ms": (86.0, 1.67),
     "iii_z_G": (15.01, 0.133), "iii_z_ms": (80.0, 1.0), "iii_slip_in": (1.2, 0.05),
+    "i_rotation_deg": (75.25, 5.0),
 }
 
 
@@ -105,6 +124,9 @@ def measures(p) -> dict:
     r3 = simulate(build(ModelSpec(SLIP_III)), t, chest)
     v, ms = _first_peak(t, r3.head_fz, T_IMPACT)
     m["iii_z_G"], m["iii_z_ms"], m["iii_slip_in"] = v / G - 1, ms, r3.slip.max() / IN
+    gebod = dict(S1=0.0, S2=1854.54, S3=0.0, S4=0.7, S5=0.436332, V1=0.647362, V2=0.0, V3=0.1)
+    r1 = simulate(build(ModelSpec({"neck_pitch": gebod, "head_pitch": dict(gebod)})), t, chest)
+    m["i_rotation_deg"] = float(np.degrees(np.abs(r1.head_pitch).max()))   # from upright
     return m
 
 

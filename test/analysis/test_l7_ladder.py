@@ -13,7 +13,10 @@ from atb_neck_ros.analysis.runs import run
 
 ROOT = Path(__file__).resolve().parents[2]
 BAG = ROOT / "bags" / "l7_drop_10g"
-HIDDEN_BY_RECONSTRUCTION = {"seat_coupling", "active_muscle", "head_pitch"}   # synth/l7.py
+def _hidden_by_reconstruction():
+    """The truth, read only for the assertion: the reconstruction's effects beyond l7_slip."""
+    from atb_neck_ros.synth import l7
+    return set(l7.truth_spec(l7.CALIBRATED).effects) - set(l7.SLIP_III)
 
 
 @pytest.fixture(scope="module")
@@ -24,13 +27,15 @@ def steps():
 
 def test_ladder_discovers_the_hidden_effects(steps):
     added = {s["added"] for s in steps[1:]}
-    assert added == HIDDEN_BY_RECONSTRUCTION, [s["added"] for s in steps]
+    assert added == _hidden_by_reconstruction(), [s["added"] for s in steps]
     assert "stop" in steps[-1] and "none" in steps[-1]["stop"]
 
 
 def test_error_falls_at_every_step_to_the_noise(steps):
+    total = [s["total_rms_over_noise"] for s in steps]
+    assert all(b < a for a, b in zip(total, total[1:])), total
     z = [s["rms"]["head_fz"] for s in steps]
-    assert all(b < a for a, b in zip(z, z[1:])), z
+    assert z[-1] < 0.1 * z[0]
     assert z[-1] <= 1.5 * steps[0]["noise"]["head_fz"], (z[-1], steps[0]["noise"])
 
 

@@ -104,13 +104,12 @@ def test_thesis_model_ii():
     r = _model("l7_ball_socket_stiff")
     g, t = _z_peak(r)
     assert g == pytest.approx(12.04, abs=1.5) and t == pytest.approx(76, abs=10)
-    assert np.degrees(np.abs(r.result.head_pitch - r.result.head_pitch[0]).max()) == \
-        pytest.approx(4.45, abs=2)
+    # ATB joint angles: from the upright reference posture
+    assert np.degrees(np.abs(r.result.head_pitch).max()) == pytest.approx(4.45, abs=2)
 
 
 def test_thesis_model_i():
     r = _model("l7_ball_socket_gebod")
-    assert np.degrees(np.abs(r.result.head_pitch - r.result.head_pitch[0]).max()) == \
-        pytest.approx(75, abs=15)
+    assert np.degrees(np.abs(r.result.head_pitch).max()) == pytest.approx(75, abs=15)
     early = (r.t - r.t_ref) < 0.070
     assert np.all(r.result.head_fz[early] / G - 1 < 8.0)

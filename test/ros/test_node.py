@@ -158,17 +158,24 @@ def test_replay_end_to_end(tmp_path):
     assert "reconstructed from published peak values" in p.stdout
 
 
-def test_watch_the_error_fall_live(ros):
-    """L7 looped into the node; enabling slip_quadratic_damping by SetParameters lowers the
-    head-z RMS of a full pass reported on /diagnostics."""
+def test_watch_the_error_fall_live(ros, tmp_path):
+    """L7 looped into the node running config/l7_fitted.yaml without its last ladder step
+    (slip_quadratic_damping disabled); enabling it by SetParameters lowers the head-z RMS of a
+    full pass on /diagnostics; an invalid value is refused."""
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
     node, procs = ros
+    cfg = config.load(ROOT / "config" / "l7_fitted.yaml")
+    c2 = cfg.spec.effects["slip_quadratic_damping"]
+    minus = cfg.with_spec(cfg.spec.without_effect("slip_quadratic_damping"))
+    minus = minus.__class__(**{**minus.__dict__, "disabled": {"slip_quadratic_damping": c2}})
+    path = tmp_path / "minus_c2.yaml"
+    config.dump(minus, path)
     col = Collector(node, {"/diagnostics": DiagnosticArray})
-    nd = procs.start("-m", "atb_neck_ros.ros.node", "--ros-args", "--params-file", CFG)
+    nd = procs.start("-m", "atb_neck_ros.ros.node", "--ros-args", "--params-file", path)
     cli = node.create_client(SetParameters, "/atb_neck/set_parameters")
     assert cli.wait_for_service(timeout_sec=15)
-    procs.start("-m", "atb_neck_ros.cli", "play", BAG, "--loop", "--topics", "/chest/imu",
+    procs.start("-m", "atb_neck_ros.cli", "play", BAG, "--loop", "--topics", "/seat/imu",
                 "/head/imu")
 
     def passes():
@@ -181,7 +188,7 @@ def test_watch_the_error_fall_live(ros):
         return out
     assert col.spin_until(lambda: len(passes()) >= 1, 30)
     before = passes()[-1]
-    assert before[1] == "slip_joint,slip_hardening"
+    assert "slip_quadratic_damping" not in before[1]
 
     def set_(name, ptype, **value):
         p = Parameter(name=name, value=ParameterValue(type=ptype, **value))
@@ -195,5 +202,5 @@ def test_watch_the_error_fall_live(ros):
                 bool_value=True).successful
     assert col.spin_until(lambda: any("slip_quadratic_damping" in p[1] for p in passes()), 30)
     after = [p for p in passes() if "slip_quadratic_damping" in p[1]][-1]
-    assert after[0] < 0.85 * before[0]
+    assert after[0] < 0.5 * before[0], (before, after)
     assert procs.sigint(nd, 2.0) == 0
