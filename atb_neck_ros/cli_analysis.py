@@ -120,7 +120,7 @@ def cmd_fit(a) -> int:
         del wanted
     print(f"fit: {len(free)} parameters on {problem.n} samples", file=sys.stderr)
     r0 = problem.residual(cfg.spec)
-    f = fit(problem, cfg.spec, free, starts=3, probes=10)
+    f = fit(problem, cfg.spec, free, starts=3, probes=10, coarse=False)   # full rate: no hurry
     unc = f.uncertainty()
     improved = f.rss < float(r0 @ r0)
     for name, p in free:

@@ -208,6 +208,15 @@ def default_config() -> Config:
                                   "slip_hardening": {"k2": 689476.0}}), source="defaults")
 
 
+def bounds(key: str):
+    """(lower, upper) of an effect parameter key, else None."""
+    parts = key.split(".")
+    if len(parts) == 3 and parts[0] == "effects" and parts[2] != "enabled":
+        p = REGISTRY[parts[1]].param(parts[2])
+        return p.lower, p.upper
+    return None
+
+
 def describe(key: str) -> str:
     """Parameter description for the node's descriptors: unit, bounds, meaning."""
     if key.startswith("effects."):

@@ -67,12 +67,15 @@ def _init(problem):
 
 def _fit_candidate(args):
     """Search the candidate's own parameters (restarts), then, when earlier additions are to
-    be re-estimated, a short joint refinement of all of them from there."""
+    be re-estimated, a short joint refinement of all of them from there — skipped when the
+    candidate's own search does not even lower the BIC (its RSS gain does not pay for its
+    parameters, so it is not a step of the chain)."""
     base_spec, name, refit = args
     spec = base_spec.with_effect(name, REGISTRY[name].typical())
     own = [(name, p) for p in REGISTRY[name].fitted()]
     f = fit(_PROBLEM, spec, own, starts=2, probes=12)
-    if refit:
+    gain = f.n * np.log(f.rss / _PROBLEM.baseline_rss) + f.k * np.log(f.n)
+    if refit and gain < 0.0:
         joint = own + [(n, p) for n in REGISTRY if n in refit for p in REGISTRY[n].fitted()]
         j = fit(_PROBLEM, f.spec, joint, starts=1, probes=0, max_nfev=10)
         f = j if j.rss <= f.rss else Fit(f.spec, joint, _z(f.spec, joint), f.rss, f.n, None,
@@ -81,6 +84,8 @@ def _fit_candidate(args):
 
 
 def _fit_all(problem, base_spec, names, workers, progress, refit=()):
+    r = problem.residual(base_spec)
+    problem.baseline_rss = float(r @ r)          # what a candidate must improve on
     jobs = [(base_spec, n, tuple(refit)) for n in names]
     out = {}
     if workers > 1 and len(jobs) > 1:

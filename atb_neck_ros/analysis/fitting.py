@@ -34,6 +34,7 @@ class Problem:
     onset_threshold: float
     n: int = 0
     noise: dict = field(default_factory=dict)
+    baseline_rss: float = float("inf")     # set by the diagnosis for the current base model
 
     def residual(self, spec: ModelSpec) -> np.ndarray:
         try:
@@ -47,7 +48,7 @@ class Problem:
         res = np.concatenate(out)
         return np.where(np.isfinite(res), res, PENALTY)
 
-    def coarse(self, every: int = 2) -> "Problem":
+    def coarse(self, every: int = 3) -> "Problem":
         """The same problem on every ``every``-th drive and measured sample: the search runs
         here (the same model code, RK4 at twice the step), the final refinement on self."""
         chans = [(n, tm[::every], m[::every], s) for n, tm, m, s in self.chans]
@@ -159,8 +160,9 @@ def fit(problem: Problem, spec: ModelSpec, free: list, starts: int = 2, probes: 
         coarse: bool = True) -> Fit:
     """Bounded least squares of ``free`` parameters of ``spec`` (from the values in ``spec``
     or, for newly added effects, their typical values), best of ``starts`` runs: the given
-    start plus the best of ``probes`` quasi-random points (varying only the parameters of
-    ``probe_effects`` when given, the others staying at their start)."""
+    start plus the best ``starts − 1`` of ``probes`` quasi-random points (with one start: the
+    better of the given start and the best probe). Probes vary only the parameters of
+    ``probe_effects`` when given, the others staying at their start."""
     def resid(z):
         return problem.residual(_apply(spec, free, z))
     z0 = _z(spec, free)
@@ -168,19 +170,25 @@ def fit(problem: Problem, spec: ModelSpec, free: list, starts: int = 2, probes: 
         r = resid(z0)
         return Fit(spec, free, z0, float(r @ r), len(r), None, True, "nothing to fit")
     if coarse and problem.n > 400:
-        # search at half the rate, then refine on the full record from the coarse optimum
+        # search at a third of the rate, then refine on the full record from that optimum
         c = fit(problem.coarse(), spec, free, starts, probes, seed, max_nfev, probe_effects,
                 coarse=False)
-        return fit(problem, c.spec, free, starts=1, probes=0, max_nfev=3,
-                   coarse=False)
+        f = fit(problem, c.spec, free, starts=1, probes=0, max_nfev=2, coarse=False)
+        # converged means the search converged; the short polish stops on its budget
+        f.success, f.message = c.success, c.message
+        return f
     candidates = [z0]
-    if starts > 1 and probes:
+    if probes:
         pts = _quasi_random(len(free), probes, seed)
         if probe_effects is not None:
             fixed = np.array([name not in probe_effects for name, _ in free])
             pts[:, fixed] = z0[fixed]
         costs = [float(np.sum(resid(p) ** 2)) for p in pts]
-        candidates += [pts[i] for i in np.argsort(costs)[:starts - 1]]
+        order = list(np.argsort(costs))
+        if starts > 1:
+            candidates += [pts[i] for i in order[:starts - 1]]
+        elif costs[order[0]] < float(np.sum(resid(z0) ** 2)):
+            candidates = [pts[order[0]]]          # one start: the best of typical and probes
     best = None
     for zs in candidates:
         try:

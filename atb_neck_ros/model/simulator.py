@@ -18,6 +18,7 @@ node calls); :func:`simulate` is the batch API, a loop over the same ``step``.
 from __future__ import annotations
 
 import math
+from math import cos, sin
 from operator import itemgetter
 from dataclasses import dataclass
 
@@ -130,6 +131,48 @@ class Simulator:
                 return (v_, (g_x * tx + g_z * tz + f1(s_, v_, t, t_on) + f2(s_, v_, t, t_on)
                              + f3(s_, v_, t, t_on)) * inv_m) + tuple(fr(xf, fx, fz))
 
+        head_kernel = free in ((0, 2), (2,))
+        if head_kernel:
+            # Kernel for the neck-pitch-locked shapes (slip and/or head pitch, any drive
+            # filter): the general equations with θ1 = θ̇1 = 0, so u, w are constant, h2 = 0,
+            # h0 = mH·vz·φ̇², and a 2×2 (or 1×1) solve; test/model checks it against `rate`.
+            mN_, mH_, IH_ = seg.neck_mass, seg.head_mass, seg.head_inertia
+            Mt = mN_ + mH_
+            rHx, rHz = seg.oc_to_head_cg
+            has_s = free[0] == 0
+            i_f2 = 2 * n
+            ft2, fr2 = (filt.torso, filt.rate) if filt else (None, None)
+
+            def rate_head(t, x, fx, fz, t_on):
+                if has_s:
+                    s_, th, vs, om = x[0], x[1], x[2], x[3]
+                else:
+                    th, om = x[0], x[1]
+                if filt:
+                    xf = x[i_f2:]
+                    tx, tz = ft2(xf, fx, fz)
+                else:
+                    tx, tz = fx, fz
+                c_, sn = cos(th), sin(th)
+                vx = rHx * c_ + rHz * sn
+                vz = -rHx * sn + rHz * c_
+                Q2 = 0.0
+                for f in t_2:
+                    Q2 += f(th, om, t, t_on)
+                b2 = Q2 - mH_ * (vz * tx - vx * tz)
+                M22 = mH_ * (vx * vx + vz * vz) + IH_
+                if has_s:
+                    Q0 = 0.0
+                    for f in t_s:
+                        Q0 += f(s_, vs, t, t_on)
+                    b0 = Mt * tz + Q0 - mH_ * vz * om * om
+                    M02 = mH_ * vx
+                    det = Mt * M22 - M02 * M02
+                    d = (vs, om, (M22 * b0 - M02 * b2) / det, (Mt * b2 - M02 * b0) / det)
+                else:
+                    d = (om, b2 / M22)
+                return d + tuple(fr2(xf, fx, fz)) if filt else d
+
         def rate(t, x, fx, fz, t_on):
             q0, q1, q2, v0, v1, v2 = expand(x + pad)
             fTx, fTz = torso(x, fx, fz)
@@ -185,8 +228,14 @@ class Simulator:
 
         self._output_row = output_row
         self._joint, self._torso, self._terms = joint, torso, terms_at
-        self._rate = rate_slip if (free == (0,) and len(slip_terms) <= 3
-                                   and not general) else rate
+        if general:
+            self._rate = rate
+        elif free == (0,) and len(slip_terms) <= 3:
+            self._rate = rate_slip
+        elif head_kernel:
+            self._rate = rate_head
+        else:
+            self._rate = rate
         self._expand = lambda x: expand(x + pad)
         self.reset()
 

@@ -71,6 +71,12 @@ class OutputMessages:
         return self.imu, self.joints, self.load, self.margin
 
 
+def msg_class(msgtype: str):
+    """The rclpy message class of a ROS type name such as 'sensor_msgs/msg/Imu'."""
+    pkg, _, name = msgtype.split("/")
+    return getattr(__import__(f"{pkg}.msg", fromlist=[name]), name)
+
+
 def stamp_s(msg) -> float:
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 

@@ -5,20 +5,24 @@ and reliable publishers match, switched to reliable when every drive publisher o
 predicted/neck/joint_states, predicted/neck/load, predicted/injury/margin (and
 predicted/head/residual when measurements arrive), RELIABLE depth 1000, each stamped with the
 drive sample's stamp; /diagnostics at 5 Hz. Physics, injury and error figures all come from
-the pure-Python core. Executor: SingleThreadedExecutor (EventsExecutor is not proven here).
+the pure-Python core. Executor: SingleThreadedExecutor (EventsExecutor measured here did not
+stop on SIGINT).
 """
 
 from __future__ import annotations
 
+import gc
 import math
 import sys
 import time
 
 import numpy as np
 import rclpy
+import rclpy.executors
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -49,8 +53,15 @@ class HeadNeckNode(Node):
         given = any(str(k).startswith("effects.") for k in overrides)
         defaults = cfgmod.to_params(cfgmod.config_for_overrides(given))
         for key, value in defaults.items():
-            self.declare_parameter(key, value, ParameterDescriptor(
-                dynamic_typing=True, description=cfgmod.describe(key)))
+            desc = ParameterDescriptor(dynamic_typing=True, description=cfgmod.describe(key))
+            bounds = cfgmod.bounds(key)
+            if bounds is not None:          # the effect library's physiological range
+                desc.floating_point_range = [FloatingPointRange(
+                    from_value=float(bounds[0]), to_value=float(bounds[1]), step=0.0)]
+            try:
+                self.declare_parameter(key, value, desc)
+            except (InvalidParameterValueException, InvalidParameterTypeException) as e:
+                raise UserError(f"{key}: {str(e).splitlines()[0]}") from None
         self.cfg = cfgmod.from_params(self._params(), "node parameters")   # UserError: exit 2
         self._install(self.cfg)
         self.add_on_set_parameters_callback(self._on_set)
@@ -251,7 +262,15 @@ def main(args=None):
     node = None
     try:
         node = HeadNeckNode()
-        rclpy.spin(node)
+        # start-up objects (rclpy, numpy, scipy) out of the collector's way: full collections
+        # over them stalled the data path by ~50 ms (p99 latency at 1 kHz)
+        gc.collect()
+        gc.freeze()
+        # SingleThreadedExecutor by measurement: under rclpy.experimental.EventsExecutor this
+        # node was still running 3 s after SIGINT (SIGKILL needed), so it is not used
+        executor = rclpy.executors.SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.spin()
     except UserError as e:
         print(f"head_neck_node: error: {e}", file=sys.stderr)
         return 2

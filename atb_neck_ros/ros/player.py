@@ -7,25 +7,21 @@ reports its own timing error (lateness of publish vs schedule: median and max) a
 
 from __future__ import annotations
 
-import sys
 import time
 
 import numpy as np
 import rclpy
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rosbags.typesys import get_types_from_msg  # noqa: F401  (keeps rosbags import explicit)
+from rosgraph_msgs.msg import Clock
 
 from .. import bagio
+from .conversions import msg_class
 from ..errors import UserError
 
 PLAY_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                       history=HistoryPolicy.KEEP_LAST)
 
 
-def _msg_class(msgtype: str):
-    pkg, _, name = msgtype.split("/")
-    mod = __import__(f"{pkg}.msg", fromlist=[name])
-    return getattr(mod, name)
 
 
 def play(bag_path, rate=1.0, loop=False, topics=None, remap=(), start_offset=0.0, delay=0.0,
@@ -43,11 +39,10 @@ def play(bag_path, rate=1.0, loop=False, topics=None, remap=(), start_offset=0.0
     t_first = events[0][0] + int(start_offset * 1e9)
     events = [e for e in events if e[0] >= t_first]
     node = rclpy.create_node("atb_neck_player")
-    pubs = {name: node.create_publisher(_msg_class(bag.topics[name]), names.get(name, name),
+    pubs = {name: node.create_publisher(msg_class(bag.topics[name]), names.get(name, name),
                                         PLAY_QOS) for name in bag.raw}
     clock_pub = None
     if clock:
-        from rosgraph_msgs.msg import Clock
         clock_pub = node.create_publisher(Clock, "/clock", 10)
     deadline = time.monotonic() + wait_timeout
     waiting = [pubs[t] for t in (wait_for or [])] or list(pubs.values())
@@ -67,7 +62,6 @@ def play(bag_path, rate=1.0, loop=False, topics=None, remap=(), start_offset=0.0
                 time.sleep(wait)
             pubs[name].publish(data)
             if clock_pub is not None:
-                from rosgraph_msgs.msg import Clock
                 c = Clock()
                 c.clock.sec, c.clock.nanosec = divmod(ns, 1_000_000_000)
                 clock_pub.publish(c)
@@ -94,6 +88,3 @@ def main(a) -> int:
         rclpy.try_shutdown()
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(0)

@@ -14,6 +14,7 @@ import rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from .. import bagio
+from .conversions import msg_class
 
 
 def _qos_for(node, topic):
@@ -24,9 +25,6 @@ def _qos_for(node, topic):
                       else ReliabilityPolicy.BEST_EFFORT)
 
 
-def _msg_class(msgtype: str):
-    pkg, _, name = msgtype.split("/")
-    return getattr(__import__(f"{pkg}.msg", fromlist=[name]), name)
 
 
 def record(out, topics=None, all_topics=False, log=print):
@@ -55,7 +53,7 @@ def record(out, topics=None, all_topics=False, log=print):
             def cb(data, name=name, msgtype=msgtype):
                 writer.write(name, msgtype, node.get_clock().now().nanoseconds, data)
                 counts[name] += 1
-            subs[name] = node.create_subscription(_msg_class(msgtype), name, cb,
+            subs[name] = node.create_subscription(msg_class(msgtype), name, cb,
                                                   _qos_for(node, name), raw=True)
     try:
         last = 0.0

@@ -47,23 +47,23 @@ CALIBRATED = {
     "spike_G": 1.960771,
     "spike_width": 0.028853,
 }
-TARGETS = {  # name: (value, scale used by the calibration = a third of the test tolerance)
+TARGETS = {  # name: (value, scale used by the calibration: about a third of the test tolerance)
     "seat_z_G": (10.0, 0.1), "chest_z_G": (11.26, 0.067),
-    "head_z_G": (15.66, 0.1), "head_z_ms": (81.0, 0.67),
-    "head_x_G": (2.43, 0.1), "head_x_ms": (61.0, 1.67),
+    "head_z_G": (15.66, 0.06), "head_z_ms": (81.0, 0.4),
+    "head_x_G": (2.43, 0.1), "head_x_ms": (61.0, 0.8),
     "rotation_deg": (2.86, 0.1),
-    "mask_in": (1.585, 0.033), "mask_ms": (94.0, 1.67),
+    "mask_in": (1.585, 0.033), "mask_ms": (94.0, 0.7),
     "chest_in": (0.544, 0.0167), "chest_ms": (86.0, 1.67),
-    "iii_z_G": (15.01, 0.133), "iii_z_ms": (80.0, 1.0), "iii_slip_in": (1.2, 0.05),
-    "i_rotation_deg": (75.25, 5.0),
+    "iii_z_G": (15.01, 0.133), "iii_z_ms": (80.0, 1.0), "iii_slip_in": (1.2, 0.08),
 }
+# reported by measures(), not fitted: model (i) is chaotic in its start (zero stiffness)
+REPORTED = ("i_rotation_deg",)
 
 
 def truth_spec(p) -> ModelSpec:
-    """The subject: the model (iii) structure with the subject's own k1, c1 (not the thesis's
-    fitted values), plus the effects the thesis evidences."""
+    """The subject: thesis model (iii) (its fitted slip values) plus the effects the thesis
+    evidences and the baseline lacks."""
     eff = {k: dict(v) for k, v in SLIP_III.items()}
-    eff["slip_joint"] = {"k1": p.get("k1", 8756.34), "c1": p.get("c1", 262.690)}
     eff["active_muscle"] = {k: p[k] for k in ("t_delay", "tau", "K_m", "C_m")}
     eff["head_pitch"] = dict(HEAD_PITCH_FIXED, S1=p["S1"], V1=p["V1"])
     eff["seat_coupling"] = {"omega": p["omega"], "zeta": p["zeta"]}
@@ -130,11 +130,13 @@ def measures(p) -> dict:
     return m
 
 
-BOUNDS = dict(rise=(0.03, 0.12), fall=(0.05, 0.25), jerk=(0.0, 1.0), hold=(0.0, 0.06), x_amp=(0.0, 5 * G),
-              x_peak=(0.02, 0.12), x_width=(0.02, 0.15), omega=(40.0, 120.0),
-              zeta=(0.05, 0.9), t_delay=(0.010, 0.060), tau=(0.005, 0.1), K_m=(0.0, 5e4),
-              C_m=(0.0, 1000.0), S1=(20.0, 3000.0), V1=(0.0, 20.0),
-              k1=(4000.0, 20000.0), c1=(100.0, 800.0), seat_peak_G=(9.8, 10.25))
+BOUNDS = dict(rise=(0.03, 0.12), fall=(0.02, 0.25), jerk=(0.0, 1.0), hold=(0.0, 0.06),
+              x_amp=(0.0, 5 * G), x_peak=(0.02, 0.12), x_width=(0.02, 0.25),
+              omega=(40.0, 120.0), zeta=(0.05, 0.9), t_delay=(0.010, 0.060),
+              tau=(0.005, 0.1), K_m=(0.0, 5e4), C_m=(0.0, 1000.0), S1=(20.0, 3000.0),
+              V1=(0.3, 20.0), seat_peak_G=(9.8, 10.25), c2=(0.0, 5000.0),
+              mask_dx=(0.03, 0.15), mask_dz=(-0.10, 0.05), spike_G=(0.0, 6.0),
+              spike_width=(0.004, 0.03))
 
 
 def calibrate(start=None, verbose=True):
@@ -142,8 +144,6 @@ def calibrate(start=None, verbose=True):
     from scipy.optimize import least_squares
     keys = list(BOUNDS)
     start = dict(CALIBRATED if start is None else start)
-    for k, v in (("k1", 8756.34), ("c1", 262.690), ("seat_peak_G", 10.0)):
-        start.setdefault(k, v)
     lo = np.array([BOUNDS[k][0] for k in keys])
     hi = np.array([BOUNDS[k][1] for k in keys])
     scale = hi - lo
@@ -152,6 +152,7 @@ def calibrate(start=None, verbose=True):
         p = dict(zip(keys, lo + z * scale))
         m = measures(p)
         return np.array([(m[k] - v) / s for k, (v, s) in TARGETS.items()])
+    # the committed CALIBRATED came from this with restarts from earlier optima
 
     z0 = (np.array([start[k] for k in keys]) - lo) / scale
     sol = least_squares(resid, np.clip(z0, 0, 1), bounds=(0, 1), diff_step=1e-3,

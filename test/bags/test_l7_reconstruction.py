@@ -113,3 +113,18 @@ def test_thesis_model_i():
     assert np.degrees(np.abs(r.result.head_pitch).max()) == pytest.approx(75, abs=15)
     early = (r.t - r.t_ref) < 0.070
     assert np.all(r.result.head_fz[early] / G - 1 < 8.0)
+
+
+def test_mask_fiducial_geometry_is_the_calibrated_one():
+    from atb_neck_ros.model.segments import IMU_TO_MASK_TARGET
+    from atb_neck_ros.synth import l7
+    assert IMU_TO_MASK_TARGET == (l7.CALIBRATED["mask_dx"], l7.CALIBRATED["mask_dz"])
+
+
+def test_generator_is_deterministic(tmp_path):
+    """make-bags writes the same samples again (seeded): the committed bag is reproducible."""
+    from atb_neck_ros.synth.bags import make_l7
+    make_l7(tmp_path / "again")
+    a, b = bagio.read_bag(BAG), bagio.read_bag(tmp_path / "again")
+    for topic in ("/seat/imu", "/chest/imu", "/head/imu"):
+        assert np.array_equal(a.get(topic).values["lin"], b.get(topic).values["lin"])

@@ -58,3 +58,18 @@ def test_parr_risk_curve():
     tol = tolerance_set("aviation_parr2013")
     assert float(nij_risk(1.0, tol)) == pytest.approx(1 / (1 + math.exp(5.2545 - 4.1)))
     assert nij_risk(1.0, TOL) is None
+
+
+def test_newton_check_on_the_l7_bag():
+    """L7 bag, l7_slip (head pitch locked): upper-neck axial force = −m_head·f_head,z at every
+    sample, to 0.1 % (signs and units of the load)."""
+    from pathlib import Path
+
+    from atb_neck_ros import config
+    from atb_neck_ros.analysis.runs import run
+    from atb_neck_ros.model import L7
+    root = Path(__file__).resolve().parents[2]
+    r = run(config.load(root / "config" / "l7_slip.yaml"), root / "bags" / "l7_drop_10g")
+    res = r.result
+    assert np.allclose(res.neck_fz, -L7.head_mass * res.head_fz, rtol=1e-3, atol=1e-6)
+    assert res.neck_fz.min() < -800.0                              # compression at the peak

@@ -169,11 +169,21 @@ def test_plausibility_haversine_chest_pulse():
     assert 0.075 <= t[k] - 0.1 <= 0.090
 
 
-@pytest.mark.parametrize("extra", [{}, {"seat_coupling": {"omega": 60.0, "zeta": 0.3}}])
-def test_slip_kernel_equals_general_kernel(extra):
-    model = build(ModelSpec({"slip_joint": {"k1": 8756.34, "c1": 262.690},
-                             "slip_hardening": {"k2": 689476.0}, **extra}))
-    t, f = haversine_drive(seated_until=0.05)
+HEAD = {"head_pitch": dict(S1=40.0, S2=1854.54, S3=0.0, S4=0.7, S5=0.3, V1=2.0, V2=0.5, V3=0.1)}
+SEAT = {"seat_coupling": {"omega": 60.0, "zeta": 0.3}}
+MUSCLE = {"active_muscle": {"t_delay": 0.02, "tau": 0.02, "K_m": 2e4, "C_m": 300.0}}
+
+
+@pytest.mark.parametrize("extra,base", [({}, True), (SEAT, True), (HEAD, True),
+                                        ({**HEAD, **SEAT, **MUSCLE}, True), (HEAD, False),
+                                        ({**HEAD, **SEAT}, False)])
+def test_special_kernels_equal_general_kernel(extra, base):
+    eff = dict(extra)
+    if base:
+        eff.update({"slip_joint": {"k1": 8756.34, "c1": 262.690},
+                    "slip_hardening": {"k2": 689476.0}})
+    model = build(ModelSpec(eff))
+    t, f = haversine_drive(seated_until=0.05, x_frac=0.2)
     fast, general = Simulator(model), Simulator(model, general=True)
     assert fast._rate is not general._rate
     for tk, fk in zip(t, f):

@@ -1,0 +1,68 @@
+"""`atb-neck fit` and `atb-neck report` end to end on small cases."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from atb_neck_ros import config
+
+ROOT = Path(__file__).resolve().parents[2]
+HIDDEN = ROOT / "test" / "data" / "hidden"
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
+                          capture_output=True, text=True, cwd=ROOT, timeout=600)
+
+
+def test_fit_recovers_a_mis_set_stiffness(tmp_path):
+    """hidden_none is l7_slip exactly: start k1 30 % high, refit it, get the thesis value."""
+    cfg = tmp_path / "off.yaml"
+    cfg.write_text("atb_neck:\n  ros__parameters:\n    drive_topic: /seat/imu\n    effects:\n"
+                   "      slip_joint: {enabled: true, k1: 11383.0, c1: 262.690}\n"
+                   "      slip_hardening: {enabled: true, k2: 689476.0}\n")
+    out = tmp_path / "fitted.yaml"
+    p = _cli("fit", HIDDEN / "hidden_none", "--config", cfg, "--params",
+             "effects.slip_joint.k1", "-o", out)
+    assert p.returncode == 0, p.stderr
+    assert re.search(r"effects\.slip_joint\.k1 = [0-9.e+]+ ± [0-9.e+]+ \(95 %\) N/m", p.stdout)
+    k1 = config.load(out).spec.effects["slip_joint"]["k1"]
+    assert k1 == pytest.approx(8756.34, rel=0.01)
+
+
+def test_fit_never_writes_a_worse_config(tmp_path, monkeypatch, capsys):
+    """A fit that ends worse than the start (forced here) keeps the original and says so."""
+    import argparse
+
+    import atb_neck_ros.analysis.fitting as fitting
+    from atb_neck_ros import cli_analysis
+    real_fit = fitting.fit
+
+    def worse(*args, **kw):
+        f = real_fit(*args, **kw)
+        f.rss *= 1e6
+        return f
+    monkeypatch.setattr(fitting, "fit", worse)
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text((ROOT / "config" / "l7_slip.yaml").read_text())
+    before = cfg.read_text()
+    a = argparse.Namespace(bag=str(HIDDEN / "hidden_none"), config=str(cfg), drive="/seat/imu",
+                           params=["effects.slip_joint.k1"], output=None)
+    assert cli_analysis.cmd_fit(a) == 1
+    assert "keeping the original config" in capsys.readouterr().err
+    assert cfg.read_text() == before
+
+
+def test_report_is_one_self_contained_html(tmp_path):
+    out = tmp_path / "r.html"
+    p = _cli("report", ROOT / "bags" / "l7_drop_10g", "--config", ROOT / "config/l7_slip.yaml",
+             "-o", out)
+    assert p.returncode == 0, p.stderr[-2000:]
+    html = out.read_text()
+    assert html.count("data:image/png;base64,") >= 5           # channels, injury, ranking
+    assert "reconstructed from published peak values; not the original recording" in html
+    assert "ISO R" in html and "time from impact" in html
+    assert "src='http" not in html and 'src="http' not in html   # nothing fetched
