@@ -27,14 +27,18 @@ def cmd_record(a) -> int:
 def cmd_replay(a) -> int:
     import json
     from . import bagio
-    from .ros.replay import replay, summarize_recording
+    from .ros.replay import print_summary, replay, summarize_recording
     out, codes = replay(a.bag, a.config, a.output, a.rate)
-    s = summarize_recording(out, bagio.read_bag(a.bag).t_zero)
+    src = bagio.read_bag(a.bag)
+    s = summarize_recording(out, src.t_zero)
+    s["time_reference"] = "impact" if src.t_zero is not None else "first sample"
     s["exit_codes"] = codes
-    prov = bagio.read_bag(a.bag).custom.get("provenance")
-    if prov:
-        s["provenance"] = prov
-    print(json.dumps(s, indent=2))
+    if src.custom.get("provenance"):
+        s["provenance"] = src.custom["provenance"]
+    if a.json:
+        print(json.dumps(s, indent=2))
+    else:
+        print_summary(s)
     return 0 if all(c == 0 for c in codes.values()) else 1
 
 
@@ -60,6 +64,7 @@ def add_commands(sub) -> None:
     s.add_argument("--config", required=True)
     s.add_argument("-o", "--output", required=True)
     s.add_argument("--rate", type=float, default=1.0)
+    s.add_argument("--json", action="store_true", help="print the summary as JSON")
     s.set_defaults(func=cmd_replay)
     sub.add_parser("run", help="run head_neck_node (everything after 'run' goes to ROS, "
                    "e.g. --ros-args --params-file CFG)")

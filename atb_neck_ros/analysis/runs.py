@@ -8,6 +8,7 @@ import numpy as np
 
 from .. import bagio
 from ..config import Config
+from ..errors import UserError
 from ..injury import dri, margins, nij, tolerance_set
 from ..model import G, build, simulate
 from ..model.simulator import Result
@@ -55,7 +56,7 @@ def run(cfg: Config, bag_path, drive_topic: str | None = None, keep_raw=False,
     bag = bagio.read_bag(bag_path, keep_raw=keep_raw)
     s = bag.get(topic)
     if s.msgtype != "sensor_msgs/msg/Imu" or len(s) < 2:
-        raise bagio.UserError(f"{bag_path}: drive topic {topic} is not a usable "
+        raise UserError(f"{bag_path}: drive topic {topic} is not a usable "
                               f"sensor_msgs/msg/Imu stream ({len(s)} samples)")
     model = build(spec or cfg.spec)
     result = simulate(model, s.t, s.values["lin"])

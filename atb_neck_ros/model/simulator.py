@@ -59,7 +59,6 @@ class Simulator:
         seg, free, terms, filt = model.segments, model.free, model.terms, model.drive_filter
         t_s, t_1, t_2 = terms
         n = len(free)
-        self._nf = filt.n_states if filt else 0
         # The integrated state holds only what moves: (q_free, q̇_free, filter states).
         # ``expand`` maps it (+ a trailing 0.0) to the full (q0, q1, q2, q̇0, q̇1, q̇2).
         where = {i: k for k, i in enumerate(free)}
@@ -245,10 +244,6 @@ class Simulator:
         self._x = None
         self._t = self._fx = self._fz = self._mag = None
         self.t_on = None
-
-    @property
-    def started(self) -> bool:
-        return self._x is not None
 
     def step(self, t: float, fx: float, fy: float, fz: float) -> tuple:
         """Advance to drive sample (t s, specific force (fx, fy, fz) m/s², seat frame).

@@ -65,12 +65,11 @@ def replay(bag_path, cfg_path, out, rate=1.0, domain_id=None, log=print):
                     logs / "record.log")
         procs.append(rec)
         time.sleep(2.0)
-        for p, name in ((node, "node"), (rec, "recorder")):
+        for p, name, logname in ((node, "node", "node.log"), (rec, "recorder", "record.log")):
             if p.poll() is not None:
-                raise UserError(f"{name} exited at start (code {p.returncode}); see "
-                                f"{logs / (name if name == 'node' else 'record')}.log: "
-                                + (logs / f"{'node' if name == 'node' else 'record'}.log")
-                                .read_text().strip().splitlines()[-1:][0] if True else "")
+                lines = (logs / logname).read_text().strip().splitlines()
+                raise UserError(f"{name} exited at start (code {p.returncode}): "
+                                f"{lines[-1] if lines else 'no output'} (log: {logs / logname})")
         log(f"replay: playing {bag_path} ({duration:.2f} s of data at rate {rate})")
         player = start([py, "-m", "atb_neck_ros.cli", "play", str(bag_path), "--rate",
                         str(rate), "--delay", "1.0"], env, logs / "play.log")
@@ -87,6 +86,28 @@ def replay(bag_path, cfg_path, out, rate=1.0, domain_id=None, log=print):
             codes[name] = stop(p)
     log(f"replay: stopped children, exit codes {codes}; logs in {logs}")
     return out, codes
+
+
+def print_summary(s, log=print):
+    """The replay summary for a person: peaks with times, compression, injury, error."""
+    ref = s.get("time_reference", "impact")
+    log(f"head z specific-force peak (gravity removed: − 1 G): predicted "
+        f"{s['predicted_head_z_peak_G']:.2f} G at {s['predicted_head_z_peak_t_ms']:.0f} ms, "
+        f"measured "
+        f"{s.get('measured_head_z_peak_G', float('nan')):.2f} G at "
+        f"{s.get('measured_head_z_peak_t_ms', float('nan')):.0f} ms (from {ref})")
+    if s.get("rms_error_head_z_m_s2") is not None:
+        log(f"head z RMS error {s['rms_error_head_z_m_s2']:.3f} m/s² "
+            f"({s['rms_error_head_z_m_s2'] / G:.4f} G) over {s['samples_paired']} samples")
+    log(f"max neck compression {s['max_compression_in']:.3f} in")
+    n = s["nij_peak"]
+    log(f"peak Nij {n['value']:.3f} ({n['mode']}) at {n['t_ms']:.0f} ms; DRI {s['dri']:.2f}")
+    a, m = s["min_margin_axial_N"], s["min_margin_moment_Nm"]
+    log(f"min margins: axial {a['value']:.0f} N at {a['t_ms']:.0f} ms, moment "
+        f"{m['value']:.1f} N·m at {m['t_ms']:.0f} ms")
+    if s.get("provenance"):
+        log(f"note: the bag is {s['provenance']}")
+    log(f"recording: {s['recording']}")
 
 
 def summarize_recording(out, t_zero=None):
@@ -111,9 +132,16 @@ def summarize_recording(out, t_zero=None):
         s["samples_paired"] = int(len(common))
     j = rec.get("/predicted/neck/joint_states")
     s["max_compression_in"] = float(j.values["position"][:, 0].max() / 0.0254)
-    mg = rec.get("/predicted/injury/margin")
-    s["min_margin_axial_N"] = float(mg.values["force"][:, 2].min())
-    s["min_margin_moment_Nm"] = float(mg.values["torque"][:, 1].min())
-    s["min_margin_nij"] = float(mg.values["torque"][:, 0].min())
-    s["samples_predicted"] = len(pred)
+    mg, load = rec.get("/predicted/injury/margin"), rec.get("/predicted/neck/load")
+
+    def at(k, series):
+        return float((series.t[k] - t_ref) * 1e3)
+    for key, col, part in (("axial_N", 2, "force"), ("moment_Nm", 1, "torque")):
+        k = int(np.argmin(mg.values[part][:, col]))
+        s[f"min_margin_{key}"] = {"value": float(mg.values[part][k, col]), "t_ms": at(k, mg)}
+    k = int(np.argmin(mg.values["torque"][:, 0]))             # torque.x = 1 − Nij
+    fz, my = load.values["force"][k, 2], load.values["torque"][k, 1]
+    s["nij_peak"] = {"value": float(1.0 - mg.values["torque"][k, 0]), "t_ms": at(k, mg),
+                     "mode": ("T" if fz >= 0 else "C") + ("F" if my >= 0 else "E")}
+    s["dri"] = float(18.0 - mg.values["torque"][-1, 2])       # torque.z = DRI margin (limit 18)
     return s

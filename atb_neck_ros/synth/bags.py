@@ -29,19 +29,18 @@ def _imu_noise(rng, n):
     return rng.normal(0.0, ACC_SIGMA, (n, 3)), rng.normal(0.0, GYRO_SIGMA, (n, 3))
 
 
-def _write(path, t, seat, chest, head_lin, head_ang, custom, positions=None):
-    rng_note = custom.pop("_rng")
+def _write(path, rng, t, seat, chest, head_lin, head_ang, custom, positions=None):
     imus = {}
     for topic, lin, ang, frame in (("/seat/imu", seat, None, "seat"),
                                    ("/chest/imu", chest, None, "chest"),
                                    ("/head/imu", head_lin, head_ang, "head")):
         if lin is None:
             continue
-        na, ng = _imu_noise(rng_note, len(t))
+        na, ng = _imu_noise(rng, len(t))
         imus[topic] = (t, lin + na, (np.zeros_like(lin) if ang is None else ang) + ng, frame)
     points = {}
     for topic, (tp, xyz) in (positions or {}).items():
-        points[topic] = (tp, xyz + rng_note.normal(0.0, POS_SIGMA, xyz.shape), "seat")
+        points[topic] = (tp, xyz + rng.normal(0.0, POS_SIGMA, xyz.shape), "seat")
     bagio.write_sensor_bag(path, imus, points, custom, lin_var=ACC_SIGMA ** 2,
                            ang_var=GYRO_SIGMA ** 2)
 
@@ -61,7 +60,6 @@ def make_l7(path, seed=7, params=None):
     mask = np.array(MASK_TARGET) + np.c_[r.head_dx[k] - r.head_dx[k0], 0 * k, -mask_disp[k]]
     chest_p = np.array(CHEST_TARGET) + np.c_[0 * k, 0 * k, -chest_disp[k]]
     custom = {
-        "_rng": rng,
         "provenance": bagio.RECONSTRUCTION_NOTE,
         "test_time_zero_ns": str(int(round(l7.T_IMPACT * 1e9))),
         "subject": "L7 (thesis ch. 5), 10 G drop-tower test, HGU-26/P helmet + MBU-5/P mask",
@@ -69,7 +67,7 @@ def make_l7(path, seed=7, params=None):
         "truth_model": "l7_slip + seat_coupling + active_muscle + head_pitch; lateral head Y "
                        "bump (out of plane)",
     }
-    _write(path, t, f, chest, head_lin, head_ang, custom,
+    _write(path, rng, t, f, chest, head_lin, head_ang, custom,
            {"/head/position": (tp, mask), "/chest/position": (tp, chest_p)})
 
 
@@ -110,9 +108,9 @@ def make_hidden(out_dir, seed=11):
         path = out_dir / name
         if path.exists():
             shutil.rmtree(path)
-        custom = {"_rng": rng, "test_time_zero_ns": str(int(round(l7.T_IMPACT * 1e9))),
+        custom = {"test_time_zero_ns": str(int(round(l7.T_IMPACT * 1e9))),
                   "provenance": "synthetic test record (hidden effect, see the test manifest)"}
-        _write(path, t, f, None, head_lin, head_ang, custom)
+        _write(path, rng, t, f, None, head_lin, head_ang, custom)
         manifest[name] = {"effect": effect, "params": params, "peak_G": peak,
                           "pulse": {"rise_s": rise, "fall_s": fall, "jerk": jerk, "hold_s": hold}}
     (out_dir / "manifest.yaml").write_text(
