@@ -12,7 +12,8 @@ with 1-σ uncertainty, parameters on a bound.
 
 Verdict (SPEC §6): ``high`` needs ΔBIC ≤ −10, ≥ 10 better than the runner-up, no fitted
 parameter of the effect on a bound, and completeness: the residual is consistent with the
-measurement noise (whitened RMS ≤ 1.3 and lag-1 autocorrelation ≤ 0.3) after adding it, or
+measurement noise (whitened RMS ≤ 1.3, each channel ≤ 1.5, mean lag-1 autocorrelation ≤ 0.3)
+after adding it, or
 becomes so when the search continues greedily with further library effects. ``ambiguous`` when
 significant but any of those fails; ``none`` when no candidate is significant.
 """
@@ -31,6 +32,7 @@ from .fitting import Fit, _z, fit, make_problem
 
 SIGNIFICANT = -10.0
 CONSISTENT_RMS = 1.3
+CHANNEL_RMS = 1.5
 WHITE_LAG1 = 0.3
 GREEDY_DEPTH = 3
 
@@ -40,21 +42,30 @@ def candidates_for(spec) -> list:
             if name not in spec.effects and all(r in spec.effects for r in eff.requires)]
 
 
-def _lag1(fit_: Fit, problem) -> float:
+def residual_stats(fit_: Fit, problem) -> dict:
+    """Per channel: whitened residual RMS (× noise) and lag-1 autocorrelation (whiteness)."""
     r = problem.residual(fit_.spec)
-    out, i = [], 0
-    for _, tm, _, _ in problem.chans:
+    out, i = {}, 0
+    for name, tm, _, _ in problem.chans:
         seg = r[i:i + len(tm)]
         i += len(tm)
-        seg = seg - seg.mean()
-        den = float(seg @ seg)
-        if den > 0 and len(seg) > 3:
-            out.append(float(seg[1:] @ seg[:-1]) / den)
-    return max(out) if out else 0.0
+        c = seg - seg.mean()
+        den = float(c @ c)
+        lag1 = float(c[1:] @ c[:-1]) / den if den > 0 and len(c) > 3 else 0.0
+        out[name] = {"rms_over_noise": float(np.sqrt(np.mean(seg * seg))), "lag1": lag1,
+                     "n": len(seg)}
+    return out
 
 
 def consistent(fit_: Fit, problem) -> bool:
-    return fit_.rms <= CONSISTENT_RMS and _lag1(fit_, problem) <= WHITE_LAG1
+    """Residual consistent with the measurement noise: whitened RMS ≤ 1.3 overall, every
+    channel ≤ 1.5, and the sample-weighted lag-1 autocorrelation ≤ 0.3. (Sensor noise on the
+    drive excites lightly damped modes in the model, so one channel alone may be coloured.)"""
+    st = residual_stats(fit_, problem)
+    n = sum(v["n"] for v in st.values())
+    lag = sum(v["lag1"] * v["n"] for v in st.values()) / n if n else 0.0
+    return (fit_.rms <= CONSISTENT_RMS and lag <= WHITE_LAG1
+            and all(v["rms_over_noise"] <= CHANNEL_RMS for v in st.values()))
 
 
 _PROBLEM = None
@@ -139,13 +150,14 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
             "delta_bic": float(f.bic - base.bic),
             "on_bound": f.on_bound({name}),
             "residual_rms_over_noise": f.rms,
+            "residual_by_channel": residual_stats(f, problem),
             "converged": f.success,
         })
     verdict = _verdict(problem, base, ranked, names, workers, progress, tuple(refit))
     return {
         "noise": {k: float(v) for k, v in problem.noise.items()},
         "baseline_rms_over_noise": float(np.sqrt(rss_given / problem.n)),
-        "baseline_whiteness_lag1": _lag1(base, problem),
+        "baseline_residual": residual_stats(base, problem),
         "candidates": cands,
         "verdict": verdict,
         "_fits": {"baseline": base, **{n: f for n, f in ranked}},

@@ -123,10 +123,14 @@ class Fit:
         return float(np.sqrt(self.rss / self.n))
 
     def on_bound(self, effects=None, tol=2e-3) -> list:
-        """Names of fitted parameters (of ``effects`` if given) at a bound of their range."""
+        """Names of fitted parameters (of ``effects`` if given) pushed against a bound of their
+        physiological range. A coefficient resting on a lower bound of 0 is that sub-term being
+        absent (e.g. no Coulomb friction, V2 = 0 in GEBOD), not a fit against a limit."""
         out = []
         for (name, p), zi in zip(self.free, self.z):
-            if (effects is None or name in effects) and (zi < tol or zi > 1 - tol):
+            if effects is not None and name not in effects:
+                continue
+            if zi > 1 - tol or (zi < tol and p.lower != 0.0):
                 out.append(f"effects.{name}.{p.name}")
         return out
 

@@ -45,6 +45,40 @@ hidden_qdamp:
     fall_s: 0.09
     jerk: 0.6
     hold_s: 0.0
+hidden_neck:
+  effect: neck_pitch
+  params:
+    S1: 400.0
+    S2: 1854.54
+    S3: 0.0
+    S4: 0.7
+    S5: 0.436332
+    V1: 2.0
+    V2: 0.0
+    V3: 0.1
+  peak_G: 9.0
+  pulse:
+    rise_s: 0.06
+    fall_s: 0.12
+    jerk: 0.3
+    hold_s: 0.01
+hidden_head:
+  effect: head_pitch
+  params:
+    S1: 150.0
+    S2: 1854.54
+    S3: 0.0
+    S4: 0.7
+    S5: 0.436332
+    V1: 1.5
+    V2: 0.0
+    V3: 0.1
+  peak_G: 7.0
+  pulse:
+    rise_s: 0.05
+    fall_s: 0.11
+    jerk: 0.4
+    hold_s: 0.0
 hidden_none:
   effect: null
   params: null
