@@ -111,13 +111,12 @@ def cmd_fit(a) -> int:
     problem = make_problem(r)
     free = free_params(cfg.spec)
     if a.params:
-        wanted, free = set(a.params), []
+        free = []
         for key in a.params:
             parts = key.replace("effects.", "").split(".")
             if len(parts) != 2 or parts[0] not in cfg.spec.effects:
                 raise UserError(f"--params {key}: not a parameter of an enabled effect")
             free.append((parts[0], REGISTRY[parts[0]].param(parts[1])))
-        del wanted
     print(f"fit: {len(free)} parameters on {problem.n} samples", file=sys.stderr)
     r0 = problem.residual(cfg.spec)
     f = fit(problem, cfg.spec, free, starts=3, probes=10, coarse=False)   # full rate: no hurry

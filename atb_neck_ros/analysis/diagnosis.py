@@ -98,23 +98,18 @@ def _fit_all(problem, base_spec, names, workers, progress, refit=()):
     r = problem.residual(base_spec)
     problem.baseline_rss = float(r @ r)          # what a candidate must improve on
     jobs = [(base_spec, n, tuple(refit)) for n in names]
-    out = {}
-    if workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(workers, initializer=_init, initargs=(problem,)) as ex:
-            for k, (name, f) in enumerate(ex.map(_fit_candidate, jobs), 1):
-                out[name] = f
-                progress(f"fitted {name} ({k}/{len(jobs)})")
-    else:
-        _init(problem)
-        for k, job in enumerate(jobs, 1):
-            name, f = _fit_candidate(job)
+
+    def collect(results):
+        out = {}
+        for k, (name, f) in enumerate(results, 1):
             out[name] = f
             progress(f"fitted {name} ({k}/{len(jobs)})")
-    return out
-
-
-def _params_of(fit_: Fit, name):
-    return dict(fit_.spec.effects[name])
+        return out
+    if workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(workers, initializer=_init, initargs=(problem,)) as ex:
+            return collect(ex.map(_fit_candidate, jobs))
+    _init(problem)
+    return collect(map(_fit_candidate, jobs))
 
 
 def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
@@ -143,7 +138,7 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     for name, f in ranked:
         cands.append({
             "effect": name,
-            "params": {k: float(v) for k, v in _params_of(f, name).items()},
+            "params": {k: float(v) for k, v in f.spec.effects[name].items()},
             "uncertainty": {k.split(".", 1)[1]: v for k, v in f.uncertainty().items()
                             if k.startswith(name + ".")},
             "explained_fraction": float(1.0 - f.rss / base.rss),

@@ -31,7 +31,6 @@ class Problem:
     f: np.ndarray                 # drive specific force N×3
     chans: list                   # (name, t, measured, sigma, idx-into-t) per channel
     t_ref: float
-    onset_threshold: float
     n: int = 0
     noise: dict = field(default_factory=dict)
     baseline_rss: float = float("inf")     # set by the diagnosis for the current base model
@@ -53,7 +52,7 @@ class Problem:
         here (the same model code, RK4 at twice the step), the final refinement on self."""
         chans = [(n, tm[::every], m[::every], s) for n, tm, m, s in self.chans]
         return Problem(self.t[::every], self.f[::every], chans, self.t_ref,
-                       self.onset_threshold, sum(len(c[1]) for c in chans), self.noise)
+                       sum(len(c[1]) for c in chans), self.noise)
 
 
 def make_problem(run, window=WINDOW, topic="/head/imu") -> Problem:
@@ -70,8 +69,7 @@ def make_problem(run, window=WINDOW, topic="/head/imu") -> Problem:
         sel = (ch.t >= run.t_ref + window[0]) & (ch.t <= t_end)
         chans.append((name, ch.t[sel], ch.measured[sel], sigma))
     n = sum(len(c[1]) for c in chans)
-    return Problem(run.t[keep], run.drive[keep], chans, run.t_ref,
-                   run.cfg.spec.onset_threshold, n, noise)
+    return Problem(run.t[keep], run.drive[keep], chans, run.t_ref, n, noise)
 
 
 def free_params(spec: ModelSpec, extra=()) -> list:

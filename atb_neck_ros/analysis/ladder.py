@@ -8,27 +8,28 @@ first fitted while the others were still missing); the config's own values stay 
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 
+from ..errors import UserError
+from .channels import channels
 from .diagnosis import SIGNIFICANT, diagnose
+from .fitting import WINDOW
 from .runs import run as run_config
 
 
 def _rms(r):
-    from .channels import channels
+    """Per-channel RMS residual (SI) over the window the fits score."""
     out = {}
     for name, ch in channels(r).items():
-        sel = (ch.t >= r.t_ref - 0.02) & (ch.t <= r.t_ref + 0.30)
+        sel = (ch.t >= r.t_ref + WINDOW[0]) & (ch.t <= r.t_ref + WINDOW[1])
         out[name] = float(np.sqrt(np.mean(ch.residual[sel] ** 2)))
     return out
 
 
 def ladder(r0, max_steps: int = 5, progress=None, first=None):
     """Steps [{config, added, confidence, reason, rms (per channel, SI), total_rms_over_noise
-    (all scored channels, noise-whitened: what the fits minimise), noise}], baseline first. ``first``: a
-    diagnosis of ``r0`` already made (the report's), reused for step 1."""
+    (all scored channels, noise-whitened: what the fits minimise), noise}], baseline first.
+    ``first``: a diagnosis of ``r0`` already made (the report's), reused for step 1."""
     progress = progress or (lambda m: None)
     cfg, cur = r0.cfg, r0
     steps = [{"config": cfg, "added": None, "confidence": None, "reason": "baseline",
@@ -39,7 +40,7 @@ def ladder(r0, max_steps: int = 5, progress=None, first=None):
             added = [st["added"] for st in steps[1:]]
             d = first if (k == 0 and first is not None) else \
                 diagnose(cur, progress=lambda m: progress("  " + m), refit=added)
-        except Exception as e:  # noqa: BLE001 - "nothing left to test" ends the ladder
+        except UserError as e:               # "nothing left to test" ends the ladder
             steps[-1]["stop"] = str(e)
             break
         steps[-1]["noise"] = d["noise"]

@@ -9,7 +9,7 @@ import numpy as np
 from .. import bagio
 from ..config import Config
 from ..errors import UserError
-from ..injury import dri, margins, nij, tolerance_set
+from ..injury import MODES, dri, margins, nij, tolerance_set
 from ..model import G, build, simulate
 from ..model.simulator import Result
 
@@ -85,7 +85,6 @@ def summary(r: Run) -> dict:
     fx_val, fx_t = _peak(t, np.abs(res.head_fx), r.t_ref)
     kz = int(np.argmax(res.head_fz))
     k_nij = int(np.argmax(inj["nij"]))
-    from ..injury import MODES
 
     def min_margin(key):
         k = int(np.argmin(inj[key]))

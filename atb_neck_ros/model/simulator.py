@@ -104,31 +104,26 @@ class Simulator:
                 return fx, fz
 
         slip_terms = t_s
-        if free == (0,) and not filt and len(slip_terms) <= 3:
-            # Kernel for the thesis's model (iii) shape: slip only, angles locked, no filter.
-            # The same equations as the general rate below with M, g constant and a 1×1
-            # solve, written out because this shape runs in every fit (test/model checks
-            # it against the general kernel).
+        if free == (0,) and len(slip_terms) <= 3:
+            # Kernel for the thesis's model (iii) shape: slip only, angles locked (with or
+            # without a drive filter). The same equations as the general rate below with M, g
+            # constant and a 1×1 solve, written out because this shape runs in every fit
+            # (test/model checks it against the general kernel).
             inv_m, g_x, g_z = 1.0 / M_c[0], gx[0], gz[0]
             f1, f2, f3 = (tuple(slip_terms) + (lambda *a: 0.0,) * 3)[:3]
-
-            def rate_slip(t, x, fx, fz, t_on):
-                s_, v_ = x
-                return v_, (g_x * fx + g_z * fz + f1(s_, v_, t, t_on) + f2(s_, v_, t, t_on)
-                            + f3(s_, v_, t, t_on)) * inv_m
-
-        if free == (0,) and filt and len(slip_terms) <= 3:
-            # the same kernel behind a drive filter (seat_coupling): state (s, ṡ, filter…)
-            inv_m, g_x, g_z = 1.0 / M_c[0], gx[0], gz[0]
-            f1, f2, f3 = (tuple(slip_terms) + (lambda *a: 0.0,) * 3)[:3]
-            ft, fr = filt.torso, filt.rate
-
-            def rate_slip(t, x, fx, fz, t_on):
-                s_, v_ = x[0], x[1]
-                xf = x[2:]
-                tx, tz = ft(xf, fx, fz)
-                return (v_, (g_x * tx + g_z * tz + f1(s_, v_, t, t_on) + f2(s_, v_, t, t_on)
-                             + f3(s_, v_, t, t_on)) * inv_m) + tuple(fr(xf, fx, fz))
+            if filt:
+                def rate_slip(t, x, fx, fz, t_on):
+                    s_, v_ = x[0], x[1]
+                    xf = x[2:]
+                    tx, tz = f_torso(xf, fx, fz)
+                    return (v_, (g_x * tx + g_z * tz + f1(s_, v_, t, t_on)
+                                 + f2(s_, v_, t, t_on) + f3(s_, v_, t, t_on)) * inv_m) \
+                        + tuple(f_rate(xf, fx, fz))
+            else:
+                def rate_slip(t, x, fx, fz, t_on):
+                    s_, v_ = x
+                    return v_, (g_x * fx + g_z * fz + f1(s_, v_, t, t_on)
+                                + f2(s_, v_, t, t_on) + f3(s_, v_, t, t_on)) * inv_m
 
         head_kernel = free in ((0, 2), (2,))
         if head_kernel:
@@ -139,8 +134,6 @@ class Simulator:
             Mt = mN_ + mH_
             rHx, rHz = seg.oc_to_head_cg
             has_s = free[0] == 0
-            i_f2 = 2 * n
-            ft2, fr2 = (filt.torso, filt.rate) if filt else (None, None)
 
             def rate_head(t, x, fx, fz, t_on):
                 if has_s:
@@ -148,8 +141,8 @@ class Simulator:
                 else:
                     th, om = x[0], x[1]
                 if filt:
-                    xf = x[i_f2:]
-                    tx, tz = ft2(xf, fx, fz)
+                    xf = x[i_f:]
+                    tx, tz = f_torso(xf, fx, fz)
                 else:
                     tx, tz = fx, fz
                 c_, sn = cos(th), sin(th)
@@ -170,7 +163,7 @@ class Simulator:
                     d = (vs, om, (M22 * b0 - M02 * b2) / det, (Mt * b2 - M02 * b0) / det)
                 else:
                     d = (om, b2 / M22)
-                return d + tuple(fr2(xf, fx, fz)) if filt else d
+                return d + tuple(f_rate(xf, fx, fz)) if filt else d
 
         def rate(t, x, fx, fz, t_on):
             q0, q1, q2, v0, v1, v2 = expand(x + pad)
@@ -328,6 +321,7 @@ class Simulator:
 
     def _outputs(self, t, x, fx, fz):
         return self._output_row(t, x, fx, fz, self.t_on)
+
 
 def _stable(residual, q, h=1e-6) -> bool:
     """Static stability at an equilibrium: the stiffness −∂Q/∂q is positive definite."""

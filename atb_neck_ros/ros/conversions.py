@@ -8,33 +8,21 @@ def _vec(v, xyz):
     v.x, v.y, v.z = float(xyz[0]), float(xyz[1]), float(xyz[2])
 
 
-def imu(stamp, fields):
-    lin, ang, quat = fields
+def _head_imu():
     m = Imu()
-    m.header.stamp, m.header.frame_id = stamp, "head"
-    _vec(m.linear_acceleration, lin)
-    _vec(m.angular_velocity, ang)
-    m.orientation.x, m.orientation.y, m.orientation.z, m.orientation.w = map(float, quat)
+    m.header.frame_id = "head"
     m.linear_acceleration_covariance[0] = -1.0      # REP-145: not provided
     m.angular_velocity_covariance[0] = -1.0
     return m
 
 
-def joint_state(stamp, fields):
-    names, pos, vel, eff = fields
-    m = JointState()
+def _fill_imu(m, stamp, fields):
+    lin, ang, quat = fields
     m.header.stamp = stamp
-    m.name = list(names)
-    m.position, m.velocity, m.effort = ([float(x) for x in a] for a in (pos, vel, eff))
-    return m
-
-
-def wrench(stamp, fields, frame="head"):
-    force, torque = fields
-    m = WrenchStamped()
-    m.header.stamp, m.header.frame_id = stamp, frame
-    _vec(m.wrench.force, force)
-    _vec(m.wrench.torque, torque)
+    _vec(m.linear_acceleration, lin)
+    _vec(m.angular_velocity, ang)
+    o = m.orientation
+    o.x, o.y, o.z, o.w = (float(q) for q in quat)
     return m
 
 
@@ -43,21 +31,12 @@ class OutputMessages:
     constructors cost more than the model step; publish() serialises immediately)."""
 
     def __init__(self):
-        self.imu, self.joints = Imu(), JointState()
+        self.imu, self.residual, self.joints = _head_imu(), _head_imu(), JointState()
         self.load, self.margin = WrenchStamped(), WrenchStamped()
-        self.imu.header.frame_id = self.load.header.frame_id = "head"
-        self.margin.header.frame_id = "head"
-        self.imu.linear_acceleration_covariance[0] = -1.0
-        self.imu.angular_velocity_covariance[0] = -1.0
+        self.load.header.frame_id = self.margin.header.frame_id = "head"
 
     def fill(self, stamp, fields):
-        m = self.imu
-        lin, ang, quat = fields["/predicted/head/imu"]
-        m.header.stamp = stamp
-        _vec(m.linear_acceleration, lin)
-        _vec(m.angular_velocity, ang)
-        o = m.orientation
-        o.x, o.y, o.z, o.w = quat
+        _fill_imu(self.imu, stamp, fields["/predicted/head/imu"])
         j = self.joints
         names, pos, vel, eff = fields["/predicted/neck/joint_states"]
         j.header.stamp = stamp
@@ -69,6 +48,11 @@ class OutputMessages:
             _vec(w.wrench.force, force)
             _vec(w.wrench.torque, torque)
         return self.imu, self.joints, self.load, self.margin
+
+    def fill_residual(self, stamp, res):
+        """predicted − measured head: (fx, fz specific force m/s², pitch rate rad/s)."""
+        return _fill_imu(self.residual, stamp, ((res[0], 0.0, res[1]), (0.0, res[2], 0.0),
+                                                (0.0, 0.0, 0.0, 1.0)))
 
 
 def msg_class(msgtype: str):

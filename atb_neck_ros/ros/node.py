@@ -215,8 +215,7 @@ class HeadNeckNode(Node):
             self._publish_residual(msg.header.stamp, res)
 
     def _publish_residual(self, stamp, res):
-        self.pub_resid.publish(conv.imu(stamp, ((res[0], 0.0, res[1]), (0.0, res[2], 0.0),
-                                                (0.0, 0.0, 0.0, 1.0))))
+        self.pub_resid.publish(self.out.fill_residual(stamp, res))
 
     def _publish_diagnostics(self):
         st = DiagnosticStatus(name="atb_neck: head/neck model", hardware_id="atb_neck_model")
