@@ -2,7 +2,8 @@
 """Node latency and throughput on loopback (issue: live node).
 
 In one run: the real head_neck_node and an echo node (same I/O, no model) each get a reliable
-1 kHz drive from this process; latency = drive publish -> predicted/head/imu receipt (matched by
+1 kHz drive from this process, in PAIRS interleaved node/echo pairs (the median ratio is the
+figure; one pair alone varied 1.06-1.49 here); latency = drive publish -> predicted/head/imu receipt (matched by
 stamp). Reports median/p99 latency, their ratio, dropped samples over N at 1 kHz, and the
 highest rate (of a ladder) sustained with zero drops and median latency < 5 ms. Each process is started and stopped by
 pid on an isolated domain (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
@@ -24,6 +25,7 @@ from sensor_msgs.msg import Imu  # noqa: E402
 from atb_neck_ros.ros.node import OUT_QOS  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+PAIRS = 5
 
 
 def run_against(cmd, n, rate_hz):
@@ -77,13 +79,17 @@ def main():
     rclpy.init()
     node_cmd = ["-m", "atb_neck_ros.ros.node"]
     echo_cmd = [os.path.join(HERE, "echo_node.py")]
-    e = run_against(echo_cmd, n, 1000.0)
-    m = run_against(node_cmd, n, 1000.0)
-    print(f"echo  @1 kHz: median {e['median_ms']:.3f} ms, p99 {e['p99_ms']:.3f} ms, "
-          f"dropped {e['dropped']}/{n}")
-    print(f"node  @1 kHz: median {m['median_ms']:.3f} ms, p99 {m['p99_ms']:.3f} ms, "
-          f"dropped {m['dropped']}/{n}")
-    print(f"median latency ratio node/echo: {m['median_ms'] / e['median_ms']:.2f}")
+    ratios = []
+    for trial in range(PAIRS):             # interleaved pairs: loopback timing drifts
+        e = run_against(echo_cmd, n, 1000.0)
+        m = run_against(node_cmd, n, 1000.0)
+        ratios.append(m["median_ms"] / e["median_ms"])
+        print(f"pair {trial + 1}: echo median {e['median_ms']:.3f} ms (p99 "
+              f"{e['p99_ms']:.3f}, dropped {e['dropped']}/{n}); node median "
+              f"{m['median_ms']:.3f} ms (p99 {m['p99_ms']:.3f}, dropped {m['dropped']}/{n}); "
+              f"ratio {ratios[-1]:.2f}")
+    print(f"median latency ratio node/echo over {PAIRS} pairs: {statistics.median(ratios):.2f} "
+          f"(range {min(ratios):.2f}-{max(ratios):.2f})")
     best = None
     for rate in (2000.0, 3000.0, 4000.0, 5000.0):
         r = run_against(node_cmd, 4000, rate)
