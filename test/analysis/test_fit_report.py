@@ -38,7 +38,7 @@ def test_fit_never_writes_a_worse_config(tmp_path, monkeypatch, capsys):
     import argparse
 
     import atb_neck_ros.analysis.fitting as fitting
-    from atb_neck_ros import cli_analysis
+    from atb_neck_ros.cli import analysis as cli_analysis
     real_fit = fitting.fit
 
     def worse(*args, **kw):

@@ -1,23 +1,18 @@
-"""The ``atb-neck`` command: each subcommand is a small function returning an exit code.
-
-User errors print one line ``atb-neck: error: ...`` and exit 2; ``--debug`` shows tracebacks.
-"""
+"""`atb-neck simulate`: the model offline over a bag's drive topic."""
 
 from __future__ import annotations
 
-import argparse
 import json
-import sys
 from pathlib import Path
 
-from .errors import UserError
+from ..errors import UserError
 
 
 def _write_predicted(writer, run):
     """Predicted topics, one message per drive sample, stamped with the drive stamp."""
-    from . import bagio
-    from .analysis.runs import margin_rows
-    from .messages import PREDICTED_TOPICS, predicted_fields
+    from .. import bagio
+    from ..analysis.runs import margin_rows
+    from ..messages import PREDICTED_TOPICS, predicted_fields
     for topic, mt in PREDICTED_TOPICS.items():
         writer.add_topic(topic, mt)
     marg = margin_rows(run)
@@ -38,8 +33,8 @@ def _write_predicted(writer, run):
 
 
 def cmd_simulate(a) -> int:
-    from . import bagio, config
-    from .analysis.runs import run, summary
+    from .. import bagio, config
+    from ..analysis.runs import run, summary
     cfg = config.load(a.config)
     out = Path(a.output)
     if out.exists():
@@ -82,12 +77,7 @@ def _print_summary(s: dict) -> None:
     print("\n".join(lines))
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="atb-neck", description="ATB slip-joint head/neck model "
-                                "on ROS 2: simulate, play, record, replay, compare, diagnose.")
-    p.add_argument("--debug", action="store_true", help="show tracebacks")
-    sub = p.add_subparsers(dest="cmd", required=True)
-
+def add_commands(sub) -> None:
     s = sub.add_parser("simulate", help="run the model offline over a bag's drive topic")
     s.add_argument("bag")
     s.add_argument("--config", required=True)
@@ -95,31 +85,3 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", required=True, help="output bag directory")
     s.add_argument("--json", action="store_true", help="print the summary as JSON")
     s.set_defaults(func=cmd_simulate)
-
-    from . import cli_analysis, cli_more
-    cli_more.add_commands(sub)
-    cli_analysis.add_commands(sub)
-    return p
-
-
-def main(argv=None) -> int:
-    argv = sys.argv[1:] if argv is None else list(argv)
-    if argv[:1] == ["run"]:                 # everything after 'run' belongs to ROS
-        from .ros import node
-        return node.main(["head_neck_node", *argv[1:]])
-    parser = build_parser()
-    a = parser.parse_args(argv)
-    try:
-        return a.func(a)
-    except UserError as e:
-        if a.debug:
-            raise
-        print(f"atb-neck: error: {e}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("atb-neck: interrupted", file=sys.stderr)
-        return 130
-
-
-if __name__ == "__main__":
-    sys.exit(main())

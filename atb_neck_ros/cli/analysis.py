@@ -8,12 +8,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from .errors import UserError
+from ..errors import UserError
 
 
 def _run(a, spec=None):
-    from . import config
-    from .analysis.runs import run
+    from .. import config
+    from ..analysis.runs import run
     cfg = config.load(a.config)
     if getattr(a, "drive", None):
         cfg = replace(cfg, drive_topic=a.drive)
@@ -31,8 +31,8 @@ def _jsonable(o):
 
 
 def cmd_compare(a) -> int:
-    from .analysis.channels import display
-    from .analysis.compare import compare
+    from ..analysis.channels import display
+    from ..analysis.compare import compare
     _, r = _run(a)
     c = compare(r, cfc=None if a.cfc == 0 else a.cfc)
     if a.json:
@@ -63,9 +63,9 @@ def cmd_compare(a) -> int:
 
 
 def cmd_diagnose(a) -> int:
-    from . import config
-    from .analysis.diagnosis import diagnose
-    from .analysis.compare import compare
+    from .. import config
+    from ..analysis.diagnosis import diagnose
+    from ..analysis.compare import compare
     cfg, r = _run(a)
     d = diagnose(r)
     c = compare(r)
@@ -104,9 +104,9 @@ def cmd_diagnose(a) -> int:
 
 
 def cmd_fit(a) -> int:
-    from . import config
-    from .analysis.fitting import fit, free_params, make_problem
-    from .model.effects import REGISTRY
+    from .. import config
+    from ..analysis.fitting import fit, free_params, make_problem
+    from ..model.effects import REGISTRY
     cfg, r = _run(a)
     problem = make_problem(r)
     free = free_params(cfg.spec)
@@ -141,7 +141,7 @@ def cmd_fit(a) -> int:
 
 
 def cmd_report(a) -> int:
-    from .analysis.report import write_report
+    from ..analysis.report import write_report
     cfg, r = _run(a)
     write_report(r, a.output, ladder=a.ladder, progress=lambda m: print(f"report: {m}",
                                                                         file=sys.stderr))
@@ -150,9 +150,9 @@ def cmd_report(a) -> int:
 
 
 def cmd_ladder(a) -> int:
-    from . import config
-    from .analysis.channels import display
-    from .analysis.ladder import ladder
+    from .. import config
+    from ..analysis.channels import display
+    from ..analysis.ladder import ladder
     cfg, r = _run(a)
     steps = ladder(r, progress=lambda m: print(f"ladder: {m}", file=sys.stderr, flush=True))
     for k, st in enumerate(steps):

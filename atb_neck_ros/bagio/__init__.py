@@ -19,7 +19,7 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from .errors import UserError
+from ..errors import UserError
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 RECONSTRUCTION_NOTE = "reconstructed from published peak values; not the original recording"
@@ -259,12 +259,22 @@ class BagWriter:
 
     def close(self):
         self._w.close()
+        _mark_jazzy(self.path / "metadata.yaml")
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
         self.close()
+
+
+def _mark_jazzy(meta: Path) -> None:
+    """rosbags writes ``ros_distro: rosbags``; rosbag2 on Jazzy writes ``jazzy``, and other
+    rosbag2 tools read the field as the bag's origin (issue "first hour", item 5)."""
+    if meta.is_file():
+        text = meta.read_text()
+        if "ros_distro: rosbags" in text:
+            meta.write_text(text.replace("ros_distro: rosbags", "ros_distro: jazzy"))
 
 
 def copy_raw(src: Bag, dst: BagWriter, topics=None):

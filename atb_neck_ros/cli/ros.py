@@ -1,33 +1,26 @@
-"""Subcommands added by later capabilities (kept out of cli.py so each stays small)."""
+"""`atb-neck play | record | replay | run`: the ROS processes (no physics here)."""
 
 from pathlib import Path
 
 
-def cmd_make_bags(a) -> int:
-    from .synth.bags import make_all
-    root = Path(a.root)
-    path = make_all(root, calibrate=a.calibrate)
-    print(f"wrote {path} and {root / 'test' / 'data' / 'hidden'}")
-    return 0
-
 
 def cmd_play(a) -> int:
-    from .ros import player
+    from ..ros import player
     return player.main(a)
 
 
 def cmd_record(a) -> int:
     if not a.topics and not a.all:
-        from .errors import UserError
+        from ..errors import UserError
         raise UserError("record: name topics or pass --all")
-    from .ros import recorder
+    from ..ros import recorder
     return recorder.main(a)
 
 
 def cmd_replay(a) -> int:
     import json
-    from . import bagio
-    from .ros.replay import print_summary, replay, summarize_recording
+    from .. import bagio
+    from ..ros.replay import print_summary, replay, summarize_recording
     out, codes = replay(a.bag, a.config, a.output, a.rate)
     src = bagio.read_bag(a.bag)
     s = summarize_recording(out, src.t_zero)
@@ -68,10 +61,3 @@ def add_commands(sub) -> None:
     s.set_defaults(func=cmd_replay)
     sub.add_parser("run", help="run head_neck_node (everything after 'run' goes to ROS, "
                    "e.g. --ros-args --params-file CFG)")
-
-    s = sub.add_parser("make-bags", help="regenerate the L7 reconstruction and the hidden-effect "
-                       "test bags (deterministic, seeded)")
-    s.add_argument("--root", default=".", help="package source root (default: .)")
-    s.add_argument("--calibrate", action="store_true",
-                   help="re-fit the reconstruction to the thesis numbers first (slow)")
-    s.set_defaults(func=cmd_make_bags)

@@ -1,0 +1,7 @@
+"""``python -m atb_neck_ros.cli``: the same as the ``atb-neck`` console script."""
+
+import sys
+
+from . import main
+
+sys.exit(main())

@@ -1,0 +1,20 @@
+"""`atb-neck make-bags` (and, by subject, the other commands that make or mend bags)."""
+
+from pathlib import Path
+
+
+def cmd_make_bags(a) -> int:
+    from ..synth.bags import make_all
+    root = Path(a.root)
+    path = make_all(root, calibrate=a.calibrate)
+    print(f"wrote {path} and {root / 'test' / 'data' / 'hidden'}")
+    return 0
+
+
+def add_commands(sub) -> None:
+    s = sub.add_parser("make-bags", help="regenerate the L7 reconstruction and the hidden-effect "
+                       "test bags (deterministic, seeded)")
+    s.add_argument("--root", default=".", help="package source root (default: .)")
+    s.add_argument("--calibrate", action="store_true",
+                   help="re-fit the reconstruction to the thesis numbers first (slow)")
+    s.set_defaults(func=cmd_make_bags)
