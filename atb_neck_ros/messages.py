@@ -4,7 +4,9 @@ The bag writer (rosbags types) and the node (rclpy types) both fill their messag
 :func:`predicted_fields`, so a recorded ``atb-neck simulate`` bag and the live topics agree.
 """
 
-from math import cos, sin
+import math
+
+import numpy as np
 
 from .model.effects.base import COORDINATE_NAMES
 from .model.simulator import FIELD
@@ -33,9 +35,12 @@ def predicted_fields(row, margin=(0.0, 0.0, 0.0, 0.0, 0.0)):
     Returns a dict topic -> tuple of values, in the layout the message fillers expect:
     imu: (linear_acceleration xyz, angular_velocity xyz, orientation xyzw);
     joint_states: (names, positions, velocities, efforts); wrenches: (force xyz, torque xyz).
+    ``row`` may also be the columns of many rows (``data.T``, with ``margin`` likewise): the
+    values are then arrays (constants stay scalars), as the bag writer uses it.
     """
     phi = row[_F["head_pitch"]]
     half = 0.5 * phi
+    sin, cos = (np.sin, np.cos) if isinstance(phi, np.ndarray) else (math.sin, math.cos)
     imu = ((row[_F["head_fx"]], 0.0, row[_F["head_fz"]]),
            (0.0, row[_F["head_rate"]], 0.0),
            (0.0, sin(half), 0.0, cos(half)))       # rotation φ about +y, head rel. seat

@@ -50,10 +50,11 @@ def injury_of(result: Result, tol_name: str, t, seat_t=None, seat_fz=None) -> di
 
 
 def run(cfg: Config, bag_path, drive_topic: str | None = None, keep_raw=False,
-        spec=None) -> Run:
-    """Read the bag, step the model over the drive, compute injury figures."""
+        spec=None, topics=None) -> Run:
+    """Read the bag (only ``topics`` if given), step the model over the drive, compute injury
+    figures."""
     topic = drive_topic or cfg.drive_topic
-    bag = bagio.read_bag(bag_path, keep_raw=keep_raw)
+    bag = bagio.read_bag(bag_path, topics=topics, keep_raw=keep_raw)
     s = bag.get(topic)
     if s.msgtype != "sensor_msgs/msg/Imu" or len(s) < 2:
         raise UserError(f"{bag_path}: drive topic {topic} is not a usable "

@@ -20,6 +20,7 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from ..errors import UserError
+from . import cdr, chunks
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 RECONSTRUCTION_NOTE = "reconstructed from published peak values; not the original recording"
@@ -97,6 +98,46 @@ def _convert(topic, msgtype, msgs):
     return {"messages": msgs}, None
 
 
+def _convert_array(msgtype, arr, lay):
+    """``_convert`` for a topic decoded as one structured array (bagio.cdr)."""
+    def f(name, n):
+        return np.array(arr[name], float).reshape(-1, n)
+    if msgtype == "sensor_msgs/msg/Imu":
+        v = {"lin": f("linear_acceleration", 3), "ang": f("angular_velocity", 3),
+             "quat": f("orientation", 4)}
+        return v, np.hstack([v["lin"], v["ang"]])
+    if msgtype == "geometry_msgs/msg/PointStamped":
+        v = {"point": f("point", 3)}
+        return v, v["point"]
+    if msgtype == "geometry_msgs/msg/WrenchStamped":
+        v = {"force": f("force", 3), "torque": f("torque", 3)}
+        return v, np.hstack([v["force"], v["torque"]])
+    n = len(lay.names)
+    v = {"position": f("position", n), "velocity": f("velocity", n), "effort": f("effort", n)}
+    return dict(v, names=list(lay.names)), np.hstack([v["position"], v["velocity"],
+                                                      v["effort"]])
+
+
+def _mcap_file(path: Path):
+    if path.is_file():
+        return path
+    files = sorted(path.glob("*.mcap"))
+    return files[0] if len(files) == 1 else None
+
+
+def _read_fast(path, topics):
+    """Topics of an indexed MCAP file (bagio.chunks): ({topic: msgtype} present,
+    {topic: (msgtype, log ns, data)}), or None to read with rosbags."""
+    f = _mcap_file(path)
+    if f is None:
+        return None
+    try:
+        got, present = chunks.read_fixed(f, None if topics is None else set(topics))
+    except chunks.Unsupported:
+        return None
+    return present, got
+
+
 def _clean(path, topic, t, values, check):
     """Drop isolated NaN / non-increasing samples (counted); refuse a systematically bad one."""
     n = len(t)
@@ -138,23 +179,44 @@ def read_bag(path, topics=None, keep_raw: bool = False) -> Bag:
             raise UserError(f"{meta}: unreadable bag metadata ({e})") from None
     elif path.suffix != ".mcap":
         raise UserError(f"{path}: not a rosbag2 bag (expected a directory or a .mcap file)")
+    decoded = {}           # topic -> (structured samples, layout): fixed-layout CDR
+    fast = _read_fast(path, topics)
     try:
-        with Reader(path) as reader:
-            present = {c.topic: c.msgtype for c in reader.connections}
-            wanted = set(present) if topics is None else set(topics) & set(present)
-            conns = [c for c in reader.connections if c.topic in wanted]
-            msgs = {name: [] for name in wanted}
-            raw = {name: [] for name in wanted}
-            for conn, log_ns, data in reader.messages(connections=conns):
+        if fast is not None:
+            present, got = fast
+            msgs, raw = {}, {}
+            for name, (mt, log, data) in got.items():
+                fixed = isinstance(data, np.ndarray) and len(data)
+                lay = cdr.layout_of(mt, data[0]) if fixed else None
+                arr = lay.decode(data) if lay is not None else None
+                if arr is not None:
+                    decoded[name] = (arr, lay)
+                else:
+                    msgs[name] = [TYPESTORE.deserialize_cdr(bytes(r), mt) for r in data]
                 if keep_raw:
-                    raw[conn.topic].append((log_ns, bytes(data)))
-                msgs[conn.topic].append(TYPESTORE.deserialize_cdr(data, conn.msgtype))
+                    raw[name] = [(n, bytes(r)) for n, r in zip(log.tolist(), data)]
+        else:
+            with Reader(path) as reader:
+                present = {c.topic: c.msgtype for c in reader.connections}
+                wanted = set(present) if topics is None else set(topics) & set(present)
+                conns = [c for c in reader.connections if c.topic in wanted]
+                msgs = {name: [] for name in wanted}
+                raw = {name: [] for name in wanted}
+                for conn, log_ns, data in reader.messages(connections=conns):
+                    if keep_raw:
+                        raw[conn.topic].append((log_ns, bytes(data)))
+                    msgs[conn.topic].append(TYPESTORE.deserialize_cdr(data, conn.msgtype))
     except UserError:
         raise
     except Exception as e:  # noqa: BLE001 - rosbags/mcap raise many types for a bad file
         reason = str(e).splitlines()[0] if str(e) else type(e).__name__
         raise UserError(f"{path}: not a readable rosbag2 MCAP bag ({reason})") from None
     bag = Bag(path, present, custom=custom, raw=raw if keep_raw else {})
+    for name, (arr, lay) in decoded.items():
+        mt = present[name]
+        values, check = _convert_array(mt, arr, lay)
+        t, values, skipped = _clean(path, name, cdr.stamps(arr), values, check)
+        bag.series[name] = Series(name, mt, t, values, skipped, lay.frame_id)
     for name, ms in msgs.items():
         mt = present[name]
         has_header = bool(ms) and hasattr(ms[0], "header")
@@ -257,6 +319,20 @@ class BagWriter:
             TYPESTORE.serialize_cdr(msg, msgtype)
         self._w.write(conn, int(log_ns), data)
 
+    def write_arrays(self, blocks):
+        """Many messages at once, as one MCAP chunk: ``blocks`` [(topic, msgtype, log ns
+        array, data)], data N×L uint8 (one CDR message a row, see bagio.cdr) or a list of
+        bytes. Falls back to one write per message where the chunk path does not apply."""
+        conns = [(self.add_topic(t, mt), np.asarray(log, np.int64), d)
+                 for t, mt, log, d in blocks]
+        arrays = [b for b in conns if isinstance(b[2], np.ndarray)]
+        if not chunks.write_chunk(self._w.storage, self._w, arrays):
+            arrays = []
+        for conn, log, data in conns:
+            if not any(conn is a[0] for a in arrays):
+                for n, r in zip(log.tolist(), data):
+                    self._w.write(conn, int(n), bytes(r))
+
     def close(self):
         self._w.close()
         _mark_jazzy(self.path / "metadata.yaml")
@@ -275,6 +351,37 @@ def _mark_jazzy(meta: Path) -> None:
         text = meta.read_text()
         if "ros_distro: rosbags" in text:
             meta.write_text(text.replace("ros_distro: rosbags", "ros_distro: jazzy"))
+
+
+def copy_topics(src_path, dst: BagWriter, topics=None):
+    """Copy topics (all, or ``topics``) of the bag at ``src_path`` through unchanged (CDR
+    bytes), one source chunk at a time, so memory stays flat whatever the bag's length."""
+    src_path = Path(src_path)
+    f = _mcap_file(src_path)
+    try:
+        if f is None:
+            raise chunks.Unsupported("not one .mcap file")
+        it = chunks.iter_chunks(f, None if topics is None else set(topics))
+        present = next(it)
+    except chunks.Unsupported:
+        copy_raw(read_bag(src_path, topics, keep_raw=True), dst, topics)
+        return
+    for topic, mt in present.items():           # source order: the same connection ids
+        if topics is None or topic in topics:
+            dst.add_topic(topic, mt)
+    try:
+        for got in it:
+            dst.write_arrays([(t, present[t], log, data) for t, (log, data) in got.items()])
+    except chunks.Unsupported as e:
+        raise UserError(f"{src_path}: not a readable rosbag2 MCAP bag ({e})") from None
+
+
+def samples_like(msg, msgtype: str, n: int) -> np.ndarray:
+    """``n`` copies of ``msg`` as structured CDR samples (bagio.cdr) to fill and encode: its
+    constant parts (frame, names, covariance conventions) come from the message builders."""
+    data = np.frombuffer(bytes(TYPESTORE.serialize_cdr(msg, msgtype)), np.uint8)
+    lay = cdr.layout_of(msgtype, data)
+    return cdr.repeat(lay.decode(data.reshape(1, -1)), n)
 
 
 def copy_raw(src: Bag, dst: BagWriter, topics=None):

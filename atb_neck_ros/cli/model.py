@@ -8,28 +8,54 @@ from pathlib import Path
 from ..errors import UserError
 
 
+BLOCK = 4096          # samples per written chunk: memory stays flat on long bags
+
+
 def _write_predicted(writer, run):
-    """Predicted topics, one message per drive sample, stamped with the drive stamp."""
+    """Predicted topics, one message per drive sample, stamped with the drive stamp; encoded
+    a block of samples at a time as CDR arrays (bagio.cdr), the same fields as the node's."""
+    import numpy as np
+
     from .. import bagio
     from ..analysis.runs import margin_rows
+    from ..bagio import cdr
     from ..messages import PREDICTED_TOPICS, predicted_fields
+    from ..model.effects.base import COORDINATE_NAMES
+    zero = (0.0, 0.0, 0.0)
+    protos = {"/predicted/head/imu": bagio.imu_msg(0.0, "head", zero, orientation_known=True),
+              "/predicted/neck/joint_states": bagio.joint_state_msg(0.0, COORDINATE_NAMES,
+                                                                    zero, zero, zero),
+              "/predicted/neck/load": bagio.wrench_msg(0.0, "head", zero, zero),
+              "/predicted/injury/margin": bagio.wrench_msg(0.0, "head", zero, zero)}
+    protos = {k: bagio.samples_like(m, PREDICTED_TOPICS[k], 1) for k, m in protos.items()}
     for topic, mt in PREDICTED_TOPICS.items():
         writer.add_topic(topic, mt)
     marg = margin_rows(run)
-    for row, m in zip(run.result.data.tolist(), marg.tolist()):
-        t = row[0]
-        ns = int(round(t * 1e9))
-        f = predicted_fields(row, m)
-        lin, ang, quat = f["/predicted/head/imu"]
-        writer.write("/predicted/head/imu", PREDICTED_TOPICS["/predicted/head/imu"], ns,
-                     bagio.imu_msg(t, "head", lin, ang, quat, orientation_known=True))
-        names, pos, vel, eff = f["/predicted/neck/joint_states"]
-        writer.write("/predicted/neck/joint_states", "sensor_msgs/msg/JointState", ns,
-                     bagio.joint_state_msg(t, names, pos, vel, eff))
-        for topic in ("/predicted/neck/load", "/predicted/injury/margin"):
-            force, torque = f[topic]
-            writer.write(topic, "geometry_msgs/msg/WrenchStamped", ns,
-                         bagio.wrench_msg(t, "head", force, torque))
+    data = run.result.data
+    for a in range(0, len(data), BLOCK):
+        rows = data[a:a + BLOCK]
+        n = len(rows)
+        ns = np.round(rows[:, 0] * 1e9).astype(np.int64)
+        f = predicted_fields(rows.T, marg[a:a + BLOCK].T)
+
+        def cols(values):
+            return np.column_stack([np.broadcast_to(v, n) for v in values])
+        blocks = []
+        for topic, mt in PREDICTED_TOPICS.items():
+            s = cdr.repeat(protos[topic], n)
+            cdr.set_stamps(s, ns)
+            if mt == "sensor_msgs/msg/Imu":
+                lin, ang, quat = f[topic]
+                s["linear_acceleration"], s["angular_velocity"] = cols(lin), cols(ang)
+                s["orientation"] = cols(quat)
+            elif mt == "sensor_msgs/msg/JointState":
+                _, pos, vel, eff = f[topic]
+                s["position"], s["velocity"], s["effort"] = cols(pos), cols(vel), cols(eff)
+            else:
+                force, torque = f[topic]
+                s["force"], s["torque"] = cols(force), cols(torque)
+            blocks.append((topic, mt, ns, cdr.encode(s)))
+        writer.write_arrays(blocks)
 
 
 def cmd_simulate(a) -> int:
@@ -39,11 +65,12 @@ def cmd_simulate(a) -> int:
     out = Path(a.output)
     if out.exists():
         raise UserError(f"{out}: already exists; refusing to overwrite")
-    r = run(cfg, a.bag, a.drive, keep_raw=True)
+    drive = a.drive or cfg.drive_topic
+    r = run(cfg, a.bag, drive, topics={drive, "/seat/imu"})      # only what the model needs
     custom = dict(r.bag.custom)
     custom["atb_neck_config"] = str(a.config)
     with bagio.BagWriter(out, custom) as w:
-        bagio.copy_raw(r.bag, w)
+        bagio.copy_topics(r.bag.path, w)          # every input topic, chunk by chunk
         _write_predicted(w, r)
     s = summary(r)
     s["output"] = str(out)

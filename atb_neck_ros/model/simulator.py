@@ -348,16 +348,29 @@ class Result:
             raise AttributeError(name) from None
 
 
-def simulate(model: Model, t: np.ndarray, f: np.ndarray) -> Result:
+def simulate(model: Model, t: np.ndarray, f: np.ndarray, compiled: bool = True) -> Result:
     """Batch API: run ``model`` over drive stamps ``t`` (s) and specific force ``f`` (N×3, m/s²).
 
-    A loop over :meth:`Simulator.step`, so batch and node results are the same numbers.
+    Library models run in the compiled kernel (``model/kernel.py``: the same equations,
+    tested equal to the general kernel to 1e-12) from the initial state solved here; any
+    other model (a plugin effect), or ``compiled=False``, loops :meth:`Simulator.step`, the
+    node's streaming step.
     """
+    from . import kernel
     sim = Simulator(model)
     t = np.asarray(t, float)
     f = np.asarray(f, float)
     if len(t) == 0:
         raise UserError("the drive has no samples")
+    if compiled and kernel.supports(model):
+        fx, fy, fz = (float(v) for v in f[0])
+        x = sim._equilibrium(float(t[0]), fx, fz)
+        n = len(model.free)
+        filt = tuple(x[2 * n:]) if model.drive_filter else (0.0, 0.0)
+        mag = math.sqrt(fx * fx + fy * fy + fz * fz)
+        t_on = float(t[0]) if mag > model.spec.onset_threshold else None
+        out, t_on = kernel.run(model, t, f, sim._expand(x) + filt, t_on)
+        return Result(out, t_on)
     out = np.empty((len(t), len(OUTPUT_FIELDS)))
     step = sim.step
     for k, (tk, (fx, fy, fz)) in enumerate(zip(t.tolist(), f.tolist())):

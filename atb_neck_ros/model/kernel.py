@@ -1,0 +1,362 @@
+"""Compiled batch kernel: the chain, the library's force laws, the seat filter and RK4 in one
+numba function, for :func:`~atb_neck_ros.model.simulator.simulate` on library models.
+
+The same equations as the general Python path (``chain.chain_terms``, ``chain.solve_free``,
+the effect modules' laws, ``Simulator._integrate`` and its output row), written out over a
+flat parameter vector; test/model/test_kernel.py proves every effect combination equal to
+the general kernel to 1e-12. Any effect the kernel does not know (a plugin, a changed library
+entry: checked by identity) or a model hook it does not implement sends ``simulate`` back to
+the general Python path, as does a missing numba.
+
+Compiled code is cached on disk (numba ``cache=True``, next to this file, else numba's user
+cache directory); with no writable cache location it is compiled in memory once per process.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .effects import (active_muscle, head_pitch, helmet_mass, neck_pitch, seat_coupling,
+                      slip_hardening, slip_joint, slip_quadratic_damping)
+
+# The library effects this kernel implements, by identity (a plugin reusing a name is not one)
+KNOWN = {m.EFFECT.name: m.EFFECT for m in (
+    slip_joint, slip_hardening, slip_quadratic_damping, neck_pitch, head_pitch, active_muscle,
+    seat_coupling, helmet_mass)}
+
+# Layout of the flat parameter vector
+(MN, IN_, MH, IH, UX, UZ, WX, WZ, VX, VZ, IX, IZ,   # segments (helmet mass folded in)
+ FREE0, FREE1, FREE2,                             # 1.0 = coordinate free
+ K1, C1, K2, C2, MUSCLE, T_DELAY, TAU, K_M, C_M) = range(24)    # slip laws, muscle
+P1, P2 = 24, 33                 # pitch blocks at C7-T1, OC: S1..S5 V1..V3 θ0
+FILT, OMEGA, ZETA, THRESHOLD, MAX_STEP = 42, 43, 44, 45, 46
+N_PARAMS = 47
+N_STATE = 8                     # q0 q1 q2 q̇0 q̇1 q̇2 u u̇ (locked coordinates stay at 0)
+N_OUT = 23                      # = len(OUTPUT_FIELDS)
+PITCH_KEYS = ("S1", "S2", "S3", "S4", "S5", "V1", "V2", "V3")
+
+_RUN = None                     # the compiled kernel, built on first use
+_NUMBA = None                   # None: not tried yet; False: unavailable
+
+
+def supports(model) -> bool:
+    """Whether the compiled kernel implements every effect of ``model`` (else: Python path)."""
+    from .effects import REGISTRY
+    for name in model.spec.effects:
+        eff = KNOWN.get(name)
+        if eff is None or REGISTRY.get(name) is not eff:
+            return False
+    # a model carrying hooks beyond the builder's (e.g. a sensor stage) is not ours to run
+    extra = set(getattr(model, "__dataclass_fields__", {})) - {
+        "spec", "segments", "free", "terms", "drive_filter"}
+    if any(getattr(model, k, None) for k in extra):
+        return False
+    return _kernel() is not None
+
+
+def pack(model) -> np.ndarray:
+    """The flat parameter vector of a library model."""
+    P = np.zeros(N_PARAMS)
+    seg, eff = model.segments, model.spec.effects
+    P[MN], P[IN_], P[MH], P[IH] = seg.neck_mass, seg.neck_inertia, seg.head_mass, \
+        seg.head_inertia
+    P[UX:UZ + 1], P[WX:WZ + 1] = seg.c7t1_to_neck_cg, seg.c7t1_to_oc
+    P[VX:VZ + 1], P[IX:IZ + 1] = seg.oc_to_head_cg, seg.oc_to_head_imu
+    for i in model.free:
+        P[FREE0 + i] = 1.0
+    g = lambda name, key: eff.get(name, {}).get(key, 0.0)   # noqa: E731 - absent: 0
+    P[K1], P[C1] = g("slip_joint", "k1"), g("slip_joint", "c1")
+    P[K2], P[C2] = g("slip_hardening", "k2"), g("slip_quadratic_damping", "c2")
+    if "active_muscle" in eff:
+        m = eff["active_muscle"]
+        P[MUSCLE], P[T_DELAY], P[TAU], P[K_M], P[C_M] = 1.0, m["t_delay"], m["tau"], \
+            m["K_m"], m["C_m"]
+    for base, name in ((P1, "neck_pitch"), (P2, "head_pitch")):
+        if name in eff:
+            p = eff[name]
+            P[base:base + 8] = [p[k] for k in PITCH_KEYS]
+            P[base + 8] = p.get("theta0", 0.0)      # neutral angle (0 when not a parameter)
+        else:
+            P[base + 7] = 1.0                       # V3 > 0 keeps the unused law finite
+    if "seat_coupling" in eff:
+        P[FILT], P[OMEGA], P[ZETA] = 1.0, eff["seat_coupling"]["omega"], \
+            eff["seat_coupling"]["zeta"]
+    P[THRESHOLD], P[MAX_STEP] = model.spec.onset_threshold, model.spec.max_step
+    return P
+
+
+def run(model, t, f, x0, t_on):
+    """Integrate from the initial state ``x0`` (8 values, see N_STATE) at sample 0.
+
+    Returns (rows N×23 in OUTPUT_FIELDS order, t_on or None). Raises ValueError where the
+    Python path would (stamps not increasing)."""
+    kern = _kernel()
+    t = np.ascontiguousarray(t, float)
+    f = np.ascontiguousarray(f, float)
+    out = np.empty((len(t), N_OUT))
+    status, t_on = kern(t, f, np.asarray(x0, float), np.nan if t_on is None else t_on,
+                        pack(model), out)
+    if status > 0:
+        raise ValueError(f"drive stamps must increase (got {t[status]!r} after "
+                         f"{t[status - 1]!r})")
+    return out, (None if math.isnan(t_on) else float(t_on))
+
+
+def _kernel():
+    global _RUN, _NUMBA
+    if _RUN is None and _NUMBA is not False:
+        try:
+            import numba
+        except ImportError:
+            _NUMBA = False
+            return None
+        _NUMBA = True
+        _RUN = _compile(numba)
+    return _RUN
+
+
+def _compile(numba):
+    from numba.extending import register_jitable
+    # helpers compile into the kernel's one library (one cache entry to load), resolved as
+    # module globals, so they are replaced here before the kernel is compiled
+    for name, fn in _PY.items():
+        if name != "simulate_kernel":
+            globals()[name] = register_jitable(fn)
+    try:
+        return numba.njit(cache=True, error_model="numpy")(_PY["simulate_kernel"])
+    except RuntimeError:            # no writable cache location: compile in memory
+        return numba.njit(cache=False, error_model="numpy")(_PY["simulate_kernel"])
+
+
+# ---- the kernel (numba-compilable Python; helpers are looked up as module globals) -------
+
+def atb_torque(d, om, S1, S2, S3, S4, S5, V1, V2, V3):
+    """effects.pitch_joint.atb_torque with d = θ − θ0 (thesis eqs 4-1..4-4)."""
+    a = abs(d)
+    spring = S1 * a
+    if a > S5:
+        e = a - S5
+        stop = S2 * e * e + S3 * e * e * e
+        if d * om < 0.0:
+            stop *= S4
+        spring += stop
+    if d < 0.0:
+        spring = -spring
+    elif d == 0.0:
+        spring = 0.0
+    return -spring - (V1 * om + V2 * om / max(abs(om), V3))
+
+
+def pitch(P, base, th, om):
+    return atb_torque(th - P[base + 8], om, P[base], P[base + 1], P[base + 2], P[base + 3],
+                      P[base + 4], P[base + 5], P[base + 6], P[base + 7])
+
+
+def slip_force(P, s, v, t, t_on):
+    """slip_joint + slip_hardening + slip_quadratic_damping + active_muscle, registry order."""
+    Q = 0.0
+    Q += -(P[K1] * s + P[C1] * v)
+    Q += -P[K2] * s * abs(s)
+    Q += -P[C2] * v * abs(v)
+    if P[MUSCLE] > 0.0 and not math.isnan(t_on):
+        x = t - t_on - P[T_DELAY]
+        a = 0.0 if x <= 0.0 else 1.0 - math.exp(-x / P[TAU])
+        if a != 0.0:
+            Q += -a * (P[K_M] * s + P[C_M] * v)
+    return Q
+
+
+def chain(P, th1, th2, w1, wp, fx, fz):
+    """chain.chain_terms over the parameter vector."""
+    mN, iN, mH, iH = P[MN], P[IN_], P[MH], P[IH]
+    c1, s1 = math.cos(th1), math.sin(th1)
+    ux, uz = P[UX] * c1 + P[UZ] * s1, -P[UX] * s1 + P[UZ] * c1
+    wx, wz = P[WX] * c1 + P[WZ] * s1, -P[WX] * s1 + P[WZ] * c1
+    cp, sp = math.cos(th1 + th2), math.sin(th1 + th2)
+    vx, vz = P[VX] * cp + P[VZ] * sp, -P[VX] * sp + P[VZ] * cp
+    ax, az = wx + vx, wz + vz
+    M00 = mN + mH
+    M01 = mN * ux + mH * ax
+    M02 = mH * vx
+    M11 = mN * (ux * ux + uz * uz) + mH * (ax * ax + az * az) + iN + iH
+    M12 = mH * (ax * vx + az * vz) + iH
+    M22 = mH * (vx * vx + vz * vz) + iH
+    c = wx * vz - wz * vx
+    w1s, wps = w1 * w1, wp * wp
+    h0 = mN * uz * w1s + mH * (wz * w1s + vz * wps)
+    h1 = -mH * c * (w1s - wps)
+    h2 = -mH * c * w1s
+    g0 = (mN + mH) * fz
+    g1 = -mN * (uz * fx - ux * fz) - mH * (az * fx - ax * fz)
+    g2 = -mH * (vz * fx - vx * fz)
+    return M00, M01, M02, M11, M12, M22, h0, h1, h2, g0, g1, g2, wx, wz, vx, vz
+
+
+def solve(P, M00, M01, M02, M11, M12, M22, b0, b1, b2):
+    """chain.solve_free: the free block of M·a = b; locked coordinates get 0."""
+    f0, f1, f2 = P[FREE0] > 0.0, P[FREE1] > 0.0, P[FREE2] > 0.0
+    n = int(f0) + int(f1) + int(f2)
+    if n == 0:
+        return 0.0, 0.0, 0.0
+    if n == 1:
+        if f0:
+            return b0 / M00, 0.0, 0.0
+        if f1:
+            return 0.0, b1 / M11, 0.0
+        return 0.0, 0.0, b2 / M22
+    if n == 2:
+        if f0 and f1:
+            a, d, bb, bi, bj = M00, M11, M01, b0, b1
+        elif f0:
+            a, d, bb, bi, bj = M00, M22, M02, b0, b2
+        else:
+            a, d, bb, bi, bj = M11, M22, M12, b1, b2
+        det = a * d - bb * bb
+        xi = (d * bi - bb * bj) / det
+        xj = (a * bj - bb * bi) / det
+        if f0 and f1:
+            return xi, xj, 0.0
+        if f0:
+            return xi, 0.0, xj
+        return 0.0, xi, xj
+    c00 = M11 * M22 - M12 * M12
+    c01 = M02 * M12 - M01 * M22
+    c02 = M01 * M12 - M02 * M11
+    c11 = M00 * M22 - M02 * M02
+    c12 = M01 * M02 - M00 * M12
+    c22 = M00 * M11 - M01 * M01
+    det = M00 * c00 + M01 * c01 + M02 * c02
+    return ((c00 * b0 + c01 * b1 + c02 * b2) / det,
+            (c01 * b0 + c11 * b1 + c12 * b2) / det,
+            (c02 * b0 + c12 * b1 + c22 * b2) / det)
+
+
+def torso(P, x, fx, fz):
+    """seat_coupling's torso specific force (f_T = f_drive without it)."""
+    if P[FILT] > 0.0:
+        w = P[OMEGA]
+        return fx, w * w * x[6] + 2.0 * P[ZETA] * w * x[7]
+    return fx, fz
+
+
+def accel(P, x, t, fx, fz, t_on):
+    """Generalised accelerations, joint forces and chain terms at one state."""
+    q0, q1, q2, v0, v1, v2 = x[0], x[1], x[2], x[3], x[4], x[5]
+    fTx, fTz = torso(P, x, fx, fz)
+    (M00, M01, M02, M11, M12, M22, h0, h1, h2, g0, g1, g2, wx, wz, vx,
+     vz) = chain(P, q1, q2, v1, v1 + v2, fTx, fTz)
+    Q0 = slip_force(P, q0, v0, t, t_on) if P[FREE0] > 0.0 else 0.0
+    Q1 = pitch(P, P1, q1, v1) if P[FREE1] > 0.0 else 0.0
+    Q2 = pitch(P, P2, q2, v2) if P[FREE2] > 0.0 else 0.0
+    a0, a1, a2 = solve(P, M00, M01, M02, M11, M12, M22, g0 + Q0 - h0, g1 + Q1 - h1,
+                       g2 + Q2 - h2)
+    return (a0, a1, a2, fTx, fTz, M00, M01, M02, M11, M12, M22, h0, h1, h2, g0, g1, g2,
+            wx, wz, vx, vz)
+
+
+def rate(P, x, t, fx, fz, t_on, dx):
+    r = accel(P, x, t, fx, fz, t_on)
+    dx[0], dx[1], dx[2] = x[3], x[4], x[5]
+    dx[3], dx[4], dx[5] = r[0], r[1], r[2]
+    if P[FILT] > 0.0:
+        w = P[OMEGA]
+        w2, c = w * w, 2.0 * P[ZETA] * w
+        dx[6], dx[7] = x[7], fz - c * x[7] - w2 * x[6]
+    else:
+        dx[6], dx[7] = 0.0, 0.0
+
+
+def output_row(P, t, x, fx, fz, t_on, u0, row):
+    """Simulator's output row (OUTPUT_FIELDS order)."""
+    q0, q1, q2, v0, v1, v2 = x[0], x[1], x[2], x[3], x[4], x[5]
+    (a0, a1, a2, fTx, fTz, M00, M01, M02, M11, M12, M22, h0, h1, h2, g0, g1, g2,
+     wx, wz, vx, vz) = accel(P, x, t, fx, fz, t_on)
+    wp = v1 + v2
+    j0 = M00 * a0 + M01 * a1 + M02 * a2 + h0 - g0
+    j1 = M01 * a0 + M11 * a1 + M12 * a2 + h1 - g1
+    j2 = M02 * a0 + M12 * a1 + M22 * a2 + h2 - g2
+    phi, phi_dd = q1 + q2, a1 + a2
+    w1s, wps = v1 * v1, wp * wp
+    c, s = math.cos(phi), math.sin(phi)
+    ix, iz = P[IX] * c + P[IZ] * s, -P[IX] * s + P[IZ] * c
+    ax = wz * a1 + iz * phi_dd - wx * w1s - ix * wps
+    az = -a0 - wx * a1 - ix * phi_dd - wz * w1s - iz * wps
+    cx = wz * a1 + vz * phi_dd - wx * w1s - vx * wps
+    cz = -a0 - wx * a1 - vx * phi_dd - wz * w1s - vz * wps
+    mH = P[MH]
+    Fx, Fz = mH * (fTx + cx), mH * (fTz + cz)
+    M_nh = P[IH] * phi_dd + (vz * Fx - vx * Fz)
+    hx, hz = fTx + ax, fTz + az
+    nx, nz = -Fx, -Fz
+    act = 0.0
+    if P[MUSCLE] > 0.0 and not math.isnan(t_on):
+        e = t - t_on - P[T_DELAY]
+        act = 0.0 if e <= 0.0 else 1.0 - math.exp(-e / P[TAU])
+    row[0], row[1], row[2], row[3] = t, q0, v0, -j0
+    row[4], row[5], row[6], row[7], row[8], row[9] = q1, v1, j1, q2, v2, j2
+    row[10], row[11] = phi, wp
+    row[12], row[13] = hx * c - hz * s, hx * s + hz * c
+    row[14], row[15] = nx * c - nz * s, nx * s + nz * c
+    row[16], row[17], row[18] = -M_nh, fTx, fTz
+    row[19] = wx + ix - P[WX] - P[IX]
+    row[20] = -q0 + wz + iz - P[WZ] - P[IZ]
+    row[21] = u0 - x[6] if P[FILT] > 0.0 else 0.0
+    row[22] = act
+
+
+def simulate_kernel(t, f, x0, t_on, P, out):
+    """Simulator.step over every sample: onset, RK4 substeps, output rows. Returns
+    (0 or the index of a non-increasing stamp, t_on or NaN). A non-finite state fills the
+    remaining rows with NaN (the fits score them as rejected)."""
+    x = x0.copy()
+    u0 = x0[6]
+    thr = P[THRESHOLD]
+    k1, k2, k3, k4, xt = (np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE),
+                          np.empty(N_STATE), np.empty(N_STATE))
+    output_row(P, t[0], x, f[0, 0], f[0, 2], t_on, u0, out[0])
+    m_prev = math.sqrt(f[0, 0] ** 2 + f[0, 1] ** 2 + f[0, 2] ** 2)
+    for i in range(1, len(t)):
+        t0, fx0, fz0 = t[i - 1], f[i - 1, 0], f[i - 1, 2]
+        fx1, fy1, fz1 = f[i, 0], f[i, 1], f[i, 2]
+        dt = t[i] - t0
+        if not dt > 0.0:
+            return i, t_on
+        mag = math.sqrt(fx1 * fx1 + fy1 * fy1 + fz1 * fz1)
+        if math.isnan(t_on) and mag > thr:
+            t_on = t0 + dt * (thr - m_prev) / (mag - m_prev)
+        m_prev = mag
+        n = max(1, math.ceil(dt / P[MAX_STEP] - 1e-9))
+        h = dt / n
+        gx, gz = (fx1 - fx0) / dt, (fz1 - fz0) / dt
+        for k in range(n):
+            ta = k * h
+            tm, tb = ta + 0.5 * h, ta + h
+            rate(P, x, t0 + ta, fx0 + gx * ta, fz0 + gz * ta, t_on, k1)
+            for j in range(N_STATE):
+                xt[j] = x[j] + 0.5 * h * k1[j]
+            rate(P, xt, t0 + tm, fx0 + gx * tm, fz0 + gz * tm, t_on, k2)
+            for j in range(N_STATE):
+                xt[j] = x[j] + 0.5 * h * k2[j]
+            rate(P, xt, t0 + tm, fx0 + gx * tm, fz0 + gz * tm, t_on, k3)
+            for j in range(N_STATE):
+                xt[j] = x[j] + h * k3[j]
+            rate(P, xt, t0 + tb, fx0 + gx * tb, fz0 + gz * tb, t_on, k4)
+            h6 = h / 6.0
+            for j in range(N_STATE):
+                x[j] = x[j] + h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        finite = True
+        for j in range(N_STATE):
+            if not math.isfinite(x[j]):
+                finite = False
+        if not finite:
+            out[i:, :] = np.nan
+            return 0, t_on
+        output_row(P, t[i], x, fx1, fz1, t_on, u0, out[i])
+    return 0, t_on
+
+
+_PY = {name: globals()[name] for name in (
+    "atb_torque", "pitch", "slip_force", "chain", "solve", "torso", "accel", "rate",
+    "output_row", "simulate_kernel")}
