@@ -125,17 +125,63 @@ def _mcap_file(path: Path):
     return files[0] if len(files) == 1 else None
 
 
-def _read_fast(path, topics):
-    """Topics of an indexed MCAP file (bagio.chunks): ({topic: msgtype} present,
-    {topic: (msgtype, log ns, data)}), or None to read with rosbags."""
+class _Fallback(Exception):
+    """A topic changed layout part-way: read the bag with rosbags instead."""
+
+
+def _read_fast(path, topics, keep_raw):
+    """Read an indexed MCAP file chunk by chunk (bagio.chunks): fixed-layout topics are
+    decoded per chunk into their arrays (bagio.cdr), so only the numbers stay in memory;
+    other topics are deserialised by rosbags from the same bytes. Returns (present
+    {topic: msgtype}, decoded {topic: (t, values, check, frame)}, msgs {topic: [msg]},
+    raw {topic: [(log ns, bytes)]}), or None to read the bag with rosbags."""
     f = _mcap_file(path)
     if f is None:
         return None
     try:
-        got, present = chunks.read_fixed(f, None if topics is None else set(topics))
-    except chunks.Unsupported:
+        it = chunks.iter_chunks(f, None if topics is None else set(topics))
+        present = next(it)
+        wanted = [t for t in present if topics is None or t in topics]
+        lays, pieces, generic = {}, {t: [] for t in wanted}, set()
+        raw = {t: [] for t in wanted}
+        for got in it:
+            for name, (log, data) in got.items():
+                mt = present[name]
+                if keep_raw:
+                    raw[name].append((log, [bytes(r) for r in data]))
+                if name not in generic and isinstance(data, np.ndarray):
+                    if name not in lays:
+                        lays[name] = cdr.layout_of(mt, data[0])
+                    arr = lays[name].decode(data) if lays[name] is not None else None
+                    if arr is not None:
+                        pieces[name].append((log, cdr.stamps(arr),
+                                             *_convert_array(mt, arr, lays[name])))
+                        continue
+                if pieces[name] and name not in generic:
+                    raise _Fallback(name)          # decoded so far, now another layout
+                generic.add(name)
+                pieces[name].append((log, data))
+    except (chunks.Unsupported, _Fallback):
         return None
-    return present, got
+    decoded, msgs, raws = {}, {}, {}
+    for name in wanted:
+        ps = pieces[name]
+        log = np.concatenate([p[0] for p in ps]) if ps else np.zeros(0, np.int64)
+        order = np.argsort(log, kind="stable")
+        if keep_raw:
+            flat = [(n, b) for lg, bs in raw[name] for n, b in zip(lg.tolist(), bs)]
+            raws[name] = [flat[i] for i in order.tolist()]
+        if name in generic or not ps:
+            flat = [bytes(r) for p in ps for r in p[1]]
+            msgs[name] = [TYPESTORE.deserialize_cdr(flat[i], present[name])
+                          for i in order.tolist()]
+            continue
+        t = np.concatenate([p[1] for p in ps])[order]
+        values = {k: (np.concatenate([p[2][k] for p in ps])[order]
+                      if isinstance(v, np.ndarray) else v) for k, v in ps[0][2].items()}
+        check = np.concatenate([p[3] for p in ps])[order]
+        decoded[name] = (t, values, check, lays[name].frame_id)
+    return present, decoded, msgs, raws
 
 
 def _clean(path, topic, t, values, check):
@@ -179,22 +225,11 @@ def read_bag(path, topics=None, keep_raw: bool = False) -> Bag:
             raise UserError(f"{meta}: unreadable bag metadata ({e})") from None
     elif path.suffix != ".mcap":
         raise UserError(f"{path}: not a rosbag2 bag (expected a directory or a .mcap file)")
-    decoded = {}           # topic -> (structured samples, layout): fixed-layout CDR
-    fast = _read_fast(path, topics)
+    decoded = {}           # topic -> (t, values, check, frame): fixed-layout CDR arrays
     try:
+        fast = _read_fast(path, topics, keep_raw)
         if fast is not None:
-            present, got = fast
-            msgs, raw = {}, {}
-            for name, (mt, log, data) in got.items():
-                fixed = isinstance(data, np.ndarray) and len(data)
-                lay = cdr.layout_of(mt, data[0]) if fixed else None
-                arr = lay.decode(data) if lay is not None else None
-                if arr is not None:
-                    decoded[name] = (arr, lay)
-                else:
-                    msgs[name] = [TYPESTORE.deserialize_cdr(bytes(r), mt) for r in data]
-                if keep_raw:
-                    raw[name] = [(n, bytes(r)) for n, r in zip(log.tolist(), data)]
+            present, decoded, msgs, raw = fast
         else:
             with Reader(path) as reader:
                 present = {c.topic: c.msgtype for c in reader.connections}
@@ -212,11 +247,9 @@ def read_bag(path, topics=None, keep_raw: bool = False) -> Bag:
         reason = str(e).splitlines()[0] if str(e) else type(e).__name__
         raise UserError(f"{path}: not a readable rosbag2 MCAP bag ({reason})") from None
     bag = Bag(path, present, custom=custom, raw=raw if keep_raw else {})
-    for name, (arr, lay) in decoded.items():
-        mt = present[name]
-        values, check = _convert_array(mt, arr, lay)
-        t, values, skipped = _clean(path, name, cdr.stamps(arr), values, check)
-        bag.series[name] = Series(name, mt, t, values, skipped, lay.frame_id)
+    for name, (t, values, check, frame) in decoded.items():
+        t, values, skipped = _clean(path, name, t, values, check)
+        bag.series[name] = Series(name, present[name], t, values, skipped, frame)
     for name, ms in msgs.items():
         mt = present[name]
         has_header = bool(ms) and hasattr(ms[0], "header")

@@ -87,12 +87,22 @@ def pack(model) -> np.ndarray:
     return P
 
 
+def equilibrium(model, t, fx, fz):
+    """The static equilibrium's free coordinates (q0, q1, q2; locked ones 0) under the first
+    drive sample, or None when the Newton solve does not reach a stable root (the caller
+    then uses Simulator._equilibrium: hybr from q = 0, else the relaxation)."""
+    q = np.zeros(3)
+    tol = 1e-6 * (1 + abs(fx) + abs(fz))            # Simulator._equilibrium's acceptance
+    ok = _kernel()[1](pack(model), float(fx), float(fz), float(t), tol, q)
+    return tuple(q.tolist()) if ok else None
+
+
 def run(model, t, f, x0, t_on):
     """Integrate from the initial state ``x0`` (8 values, see N_STATE) at sample 0.
 
     Returns (rows N×23 in OUTPUT_FIELDS order, t_on or None). Raises ValueError where the
     Python path would (stamps not increasing)."""
-    kern = _kernel()
+    kern = _kernel()[0]
     t = np.ascontiguousarray(t, float)
     f = np.ascontiguousarray(f, float)
     out = np.empty((len(t), N_OUT))
@@ -124,10 +134,14 @@ def _compile(numba):
     for name, fn in _PY.items():
         if name != "simulate_kernel":
             globals()[name] = register_jitable(fn)
-    try:
-        return numba.njit(cache=True, error_model="numpy")(_PY["simulate_kernel"])
-    except RuntimeError:            # no writable cache location: compile in memory
-        return numba.njit(cache=False, error_model="numpy")(_PY["simulate_kernel"])
+    out = []
+    for name in ("simulate_kernel", "equilibrium_kernel"):
+        try:
+            fn = numba.njit(cache=True, error_model="numpy")(_PY[name])
+        except RuntimeError:        # no writable cache location: compile in memory
+            fn = numba.njit(cache=False, error_model="numpy")(_PY[name])
+        out.append(fn)
+    return tuple(out)
 
 
 # ---- the kernel (numba-compilable Python; helpers are looked up as module globals) -------
@@ -171,10 +185,12 @@ def slip_force(P, s, v, t, t_on):
 def chain(P, th1, th2, w1, wp, fx, fz):
     """chain.chain_terms over the parameter vector."""
     mN, iN, mH, iH = P[MN], P[IN_], P[MH], P[IH]
-    c1, s1 = math.cos(th1), math.sin(th1)
+    # cos 0 = 1, sin 0 = 0 exactly: locked angles skip the trigonometry, same numbers
+    c1, s1 = (1.0, 0.0) if th1 == 0.0 else (math.cos(th1), math.sin(th1))
     ux, uz = P[UX] * c1 + P[UZ] * s1, -P[UX] * s1 + P[UZ] * c1
     wx, wz = P[WX] * c1 + P[WZ] * s1, -P[WX] * s1 + P[WZ] * c1
-    cp, sp = math.cos(th1 + th2), math.sin(th1 + th2)
+    ph = th1 + th2
+    cp, sp = (1.0, 0.0) if ph == 0.0 else (math.cos(ph), math.sin(ph))
     vx, vz = P[VX] * cp + P[VZ] * sp, -P[VX] * sp + P[VZ] * cp
     ax, az = wx + vx, wz + vz
     M00 = mN + mH
@@ -279,7 +295,7 @@ def output_row(P, t, x, fx, fz, t_on, u0, row):
     j2 = M02 * a0 + M12 * a1 + M22 * a2 + h2 - g2
     phi, phi_dd = q1 + q2, a1 + a2
     w1s, wps = v1 * v1, wp * wp
-    c, s = math.cos(phi), math.sin(phi)
+    c, s = (1.0, 0.0) if phi == 0.0 else (math.cos(phi), math.sin(phi))
     ix, iz = P[IX] * c + P[IZ] * s, -P[IX] * s + P[IZ] * c
     ax = wz * a1 + iz * phi_dd - wx * w1s - ix * wps
     az = -a0 - wx * a1 - ix * phi_dd - wz * w1s - iz * wps
@@ -357,6 +373,75 @@ def simulate_kernel(t, f, x0, t_on, P, out):
     return 0, t_on
 
 
+def static_residual(P, q0, q1, q2, fx, fz, t):
+    """Generalised force at rest (q̇ = 0) under the drive (fx, fz): g + Q_joint, as
+    Simulator._equilibrium's residual (no onset yet)."""
+    fTx, fTz = fx, fz
+    if P[FILT] > 0.0:                       # the filter at rest: seat_coupling's init
+        w = P[OMEGA]
+        w2 = w * w
+        fTx, fTz = fx, w2 * (fz / w2) + 2.0 * P[ZETA] * w * 0.0
+    r = chain(P, q1, q2, 0.0, 0.0, fTx, fTz)
+    Q0 = slip_force(P, q0, 0.0, t, np.nan) if P[FREE0] > 0.0 else 0.0
+    Q1 = pitch(P, P1, q1, 0.0) if P[FREE1] > 0.0 else 0.0
+    Q2 = pitch(P, P2, q2, 0.0) if P[FREE2] > 0.0 else 0.0
+    return r[9] + Q0, r[10] + Q1, r[11] + Q2
+
+
+def equilibrium_kernel(P, fx, fz, t, tol, q):
+    """Newton from q = 0 on the static residual (central-difference Jacobian, symmetrised:
+    the stiffness of a potential). Writes the root into ``q`` and returns True when it
+    converged to |residual| < tol at a statically stable posture (−∂Q/∂q positive
+    definite); False leaves the general path (hybr, relaxation) to it."""
+    q[0], q[1], q[2] = 0.0, 0.0, 0.0
+    free = (P[FREE0] > 0.0, P[FREE1] > 0.0, P[FREE2] > 0.0)
+    hstep = 1e-6
+    for it in range(60):
+        r = static_residual(P, q[0], q[1], q[2], fx, fz, t)
+        K = np.zeros((3, 3))               # stiffness −∂(g + Q)/∂q on the free block
+        for j in range(3):
+            if not free[j]:
+                continue
+            qp, qm = q.copy(), q.copy()
+            qp[j] += hstep
+            qm[j] -= hstep
+            rp = static_residual(P, qp[0], qp[1], qp[2], fx, fz, t)
+            rm = static_residual(P, qm[0], qm[1], qm[2], fx, fz, t)
+            for i in range(3):
+                K[i, j] = -(rp[i] - rm[i]) / (2.0 * hstep)
+        for i in range(3):
+            for j in range(3):
+                if not (free[i] and free[j]):
+                    K[i, j] = 1.0 if i == j else 0.0
+        S00, S01, S02 = K[0, 0], 0.5 * (K[0, 1] + K[1, 0]), 0.5 * (K[0, 2] + K[2, 0])
+        S11, S12, S22 = K[1, 1], 0.5 * (K[1, 2] + K[2, 1]), K[2, 2]
+        # positive definite (Sylvester) on the free block, locked rows being identity
+        if not (S00 > 0.0 and S00 * S11 - S01 * S01 > 0.0 and
+                S00 * (S11 * S22 - S12 * S12) - S01 * (S01 * S22 - S12 * S02)
+                + S02 * (S01 * S12 - S11 * S02) > 0.0):
+            return False
+        worst = 0.0
+        for i in range(3):
+            if free[i]:
+                worst = max(worst, abs(r[i]))
+        if worst < tol * 1e-6:
+            return True
+        d0, d1, d2 = solve(P, S00, S01, S02, S11, S12, S22, r[0], r[1], r[2])
+        q[0] += d0
+        q[1] += d1
+        q[2] += d2
+        if not (math.isfinite(q[0]) and math.isfinite(q[1]) and math.isfinite(q[2])):
+            return False
+        if abs(d0) + abs(d1) + abs(d2) < 1e-15 * (1.0 + abs(q[0]) + abs(q[1]) + abs(q[2])):
+            r = static_residual(P, q[0], q[1], q[2], fx, fz, t)
+            worst = 0.0
+            for i in range(3):
+                if free[i]:
+                    worst = max(worst, abs(r[i]))
+            return worst < tol
+    return False
+
+
 _PY = {name: globals()[name] for name in (
     "atb_torque", "pitch", "slip_force", "chain", "solve", "torso", "accel", "rate",
-    "output_row", "simulate_kernel")}
+    "output_row", "static_residual", "equilibrium_kernel", "simulate_kernel")}

@@ -357,20 +357,23 @@ def simulate(model: Model, t: np.ndarray, f: np.ndarray, compiled: bool = True) 
     node's streaming step.
     """
     from . import kernel
-    sim = Simulator(model)
     t = np.asarray(t, float)
     f = np.asarray(f, float)
     if len(t) == 0:
         raise UserError("the drive has no samples")
     if compiled and kernel.supports(model):
         fx, fy, fz = (float(v) for v in f[0])
-        x = sim._equilibrium(float(t[0]), fx, fz)
-        n = len(model.free)
-        filt = tuple(x[2 * n:]) if model.drive_filter else (0.0, 0.0)
+        filt = tuple(model.drive_filter.init(fx, fz)) if model.drive_filter else (0.0, 0.0)
+        q = kernel.equilibrium(model, float(t[0]), fx, fz)
+        if q is None:                   # no stable Newton root: hybr, else the relaxation
+            sim = Simulator(model)
+            x = sim._equilibrium(float(t[0]), fx, fz)
+            q = sim._expand(x)[:3]
         mag = math.sqrt(fx * fx + fy * fy + fz * fz)
         t_on = float(t[0]) if mag > model.spec.onset_threshold else None
-        out, t_on = kernel.run(model, t, f, sim._expand(x) + filt, t_on)
+        out, t_on = kernel.run(model, t, f, tuple(q) + (0.0, 0.0, 0.0) + filt, t_on)
         return Result(out, t_on)
+    sim = Simulator(model)
     out = np.empty((len(t), len(OUTPUT_FIELDS)))
     step = sim.step
     for k, (tk, (fx, fy, fz)) in enumerate(zip(t.tolist(), f.tolist())):

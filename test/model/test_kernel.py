@@ -44,6 +44,18 @@ def _general(model, t, f):
     return np.array([sim.step(tk, *fk) for tk, fk in zip(t.tolist(), f.tolist())]), sim.t_on
 
 
+def _compiled(model, t, f):
+    """The compiled kernel from the general path's initial state (simulate() solves that
+    state with the compiled Newton solve, equal to it within hybr's tolerance: tested below)."""
+    sim = Simulator(model)
+    fx, fy, fz = f[0]
+    x = sim._equilibrium(t[0], fx, fz)
+    filt = tuple(x[2 * len(model.free):]) if model.drive_filter else (0.0, 0.0)
+    t_on = t[0] if np.linalg.norm(f[0]) > model.spec.onset_threshold else None
+    out, t_on = kernel.run(model, t, f, sim._expand(x) + filt, t_on)
+    return out, t_on
+
+
 def test_every_library_combination_is_covered():
     assert len(COMBOS) == 144
     assert set(kernel.KNOWN) == set(REGISTRY)
@@ -56,11 +68,42 @@ def test_kernel_equals_general_kernel_for_every_effect_combination(chunk):
     for combo in COMBOS[chunk::4]:
         model = build(ModelSpec({n: VALUES[n] for n in combo}))
         assert kernel.supports(model), combo
-        got = simulate(model, t, f)
+        got, got_t_on = _compiled(model, t, f)
         want, t_on = _general(model, t, f)
-        assert got.t_on == t_on, combo
+        assert got_t_on == t_on, combo
         scale = np.maximum(np.abs(want).max(axis=0), 1e-300)
-        assert np.all(np.abs(got.data - want) <= 1e-12 * scale), combo
+        assert np.all(np.abs(got - want) <= 1e-12 * scale), combo
+        # simulate() as a whole: the compiled equilibrium is within hybr's tolerance
+        whole = simulate(model, t, f)
+        assert np.all(np.abs(whole.data - want) <= 1e-6 * scale), combo
+
+
+@pytest.mark.parametrize("f0", [(0.0, 9.80665), (3.0, 9.80665), (0.0, 0.0), (20.0, 30.0)])
+def test_compiled_equilibrium_is_the_static_root(f0):
+    """Newton's root is a root of the general path's residual (tighter than hybr's
+    acceptance) and the same posture hybr finds, for every combination."""
+    for combo in COMBOS:
+        model = build(ModelSpec({n: VALUES[n] for n in combo}))
+        q = kernel.equilibrium(model, 0.0, *f0)
+        assert q is not None, combo
+        sim = Simulator(model)
+        ref = sim._expand(sim._equilibrium(0.0, *f0))[:3]
+        assert np.allclose(q, ref, rtol=1e-7, atol=1e-12), combo
+        xf = tuple(model.drive_filter.init(*f0)) if model.drive_filter else ()
+        fT = sim._torso((0.0,) * (2 * len(model.free)) + xf, *f0)
+        g = sim._terms(q[1], q[2], 0.0, 0.0, *fT)[2]
+        Q = sim._joint(*q, 0.0, 0.0, 0.0, 0.0, None)
+        assert max([abs(g[i] + Q[i]) for i in model.free], default=0.0) < 1e-9 * (1 + sum(f0))
+
+
+def test_zero_joint_stiffness_leaves_the_equilibrium_to_the_relaxation():
+    """Thesis model i (S1 = 0): upright is unstable; the Newton solve declines it."""
+    gebod = dict(VALUES["neck_pitch"], S1=0.0, S5=0.436332, S3=0.0)
+    model = build(ModelSpec({"neck_pitch": gebod, "head_pitch": dict(gebod)}))
+    assert kernel.equilibrium(model, 0.0, 1.0, 9.80665) is None
+    t, f = haversine_drive(seated_until=0.05, x_frac=0.3, t_end=0.1)
+    want, _ = _general(model, t, f)
+    assert np.allclose(simulate(model, t, f).data, want, rtol=1e-9, atol=1e-9)
 
 
 def test_kernel_equals_general_beyond_the_pitch_stops_and_unequal_steps():
@@ -71,10 +114,10 @@ def test_kernel_equals_general_beyond_the_pitch_stops_and_unequal_steps():
     t, f = haversine_drive(seated_until=0.05, x_frac=1.0, t_end=0.3)
     t = t + np.random.default_rng(1).uniform(0, 4e-4, len(t))      # 1-2 substeps per sample
     model = build(ModelSpec(eff, max_step=8e-4))
-    got = simulate(model, t, f)
+    got, _ = _compiled(model, t, f)
     want, _ = _general(model, t, f)
-    assert np.abs(got.theta1).max() > 0.3               # beyond the stop
-    assert np.allclose(got.data, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
+    assert np.abs(want[:, 4]).max() > 0.3               # θ1 beyond the stop
+    assert np.allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
 
 
 def test_plugin_or_changed_effect_falls_back_to_python(monkeypatch):
