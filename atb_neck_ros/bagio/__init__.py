@@ -190,6 +190,8 @@ def _clean(path, topic, t, values, check):
     good = np.isfinite(t)
     if check is not None:
         good &= np.all(np.isfinite(check), axis=1)
+    if good.all() and (n < 2 or (np.diff(t) > 0).all()):
+        return t, values, 0              # the usual case, without the per-sample loop
     keep = np.zeros(n, bool)
     last = -math.inf
     for i in np.flatnonzero(good):       # stamps must increase strictly
@@ -352,18 +354,20 @@ class BagWriter:
             TYPESTORE.serialize_cdr(msg, msgtype)
         self._w.write(conn, int(log_ns), data)
 
-    def write_arrays(self, blocks):
+    def write_arrays(self, blocks, whole: bool = False):
         """Many messages at once, as one MCAP chunk: ``blocks`` [(topic, msgtype, log ns
-        array, data)], data N×L uint8 (one CDR message a row, see bagio.cdr) or a list of
-        bytes. Falls back to one write per message where the chunk path does not apply."""
+        array, data)], data N×L uint8 (one CDR message a row, see bagio.cdr; ``whole``: whole
+        MCAP message records, bagio.chunks) or a list of bytes. Falls back to one write per
+        message where the chunk path does not apply."""
         conns = [(self.add_topic(t, mt), np.asarray(log, np.int64), d)
                  for t, mt, log, d in blocks]
         arrays = [b for b in conns if isinstance(b[2], np.ndarray)]
-        if not chunks.write_chunk(self._w.storage, self._w, arrays):
+        if not chunks.write_chunk(self._w.storage, self._w, arrays, whole):
             arrays = []
         for conn, log, data in conns:
             if not any(conn is a[0] for a in arrays):
                 for n, r in zip(log.tolist(), data):
+                    r = r[chunks.HEAD:] if whole and isinstance(data, np.ndarray) else r
                     self._w.write(conn, int(n), bytes(r))
 
     def close(self):
@@ -394,7 +398,7 @@ def copy_topics(src_path, dst: BagWriter, topics=None):
     try:
         if f is None:
             raise chunks.Unsupported("not one .mcap file")
-        it = chunks.iter_chunks(f, None if topics is None else set(topics))
+        it = chunks.iter_chunks(f, None if topics is None else set(topics), whole=True)
         present = next(it)
     except chunks.Unsupported:
         copy_raw(read_bag(src_path, topics, keep_raw=True), dst, topics)
@@ -404,7 +408,8 @@ def copy_topics(src_path, dst: BagWriter, topics=None):
             dst.add_topic(topic, mt)
     try:
         for got in it:
-            dst.write_arrays([(t, present[t], log, data) for t, (log, data) in got.items()])
+            dst.write_arrays([(t, present[t], log, data) for t, (log, data) in got.items()],
+                             whole=True)
     except chunks.Unsupported as e:
         raise UserError(f"{src_path}: not a readable rosbag2 MCAP bag ({e})") from None
 

@@ -89,11 +89,26 @@ def _chunk_messages(fh, ci, wanted):
     return out
 
 
-def iter_chunks(path, topics):
+def _rows(b: np.ndarray, starts: np.ndarray, n: int) -> np.ndarray:
+    """The ``n`` bytes at each of ``starts`` in ``b``, as an N×n array (a strided view when
+    the rows are evenly spaced, else a row gather through a sliding window: no index array
+    of N×n elements)."""
+    if len(starts) > 1:
+        step = np.diff(starts)
+        if (step == step[0]).all() and step[0] > 0:
+            view = np.lib.stride_tricks.as_strided(b[starts[0]:], (len(starts), n),
+                                                   (int(step[0]), 1), writeable=False)
+            return view.copy()
+    win = np.lib.stride_tricks.sliding_window_view(b, n) if n else np.zeros((len(b), 0),
+                                                                            np.uint8)
+    return win[starts]
+
+
+def iter_chunks(path, topics, whole: bool = False):
     """The channel map {topic: schema name}, then per chunk {topic: (log ns int64, data)}
     for the ``topics`` (names; None = all): data is an N×L uint8 array when the chunk's
-    messages of that topic are all L bytes, else a list of bytes. Raises Unsupported for a
-    file that is not indexed."""
+    messages of that topic are all L bytes (``whole``: the N×(31+L) message records, for a
+    copy), else a list of bytes. Raises Unsupported for a file that is not indexed."""
     chans, chunks = summary(path)
     yield {t: s for t, s in chans.values()}
     wanted = {cid for cid, (topic, _) in chans.items() if topics is None or topic in topics}
@@ -106,13 +121,14 @@ def iter_chunks(path, topics):
                     continue
                 if off.max() + HEAD > len(b):
                     raise Unsupported("message index beyond the chunk")
-                lens = b[off[:, None] + np.arange(1, 9)].copy().view("<u8").ravel()
+                lens = _rows(b, off + 1, 8).view("<u8").ravel()
                 if not (b[off] == MESSAGE_OP).all() or (lens < 22).any() or \
                         (off + 9 + lens > len(b)).any():
                     raise Unsupported("message index not at a message")
                 log = log.astype(np.int64)
                 if (lens == lens[0]).all():
-                    data = b[(off + HEAD)[:, None] + np.arange(int(lens[0]) - 22)]
+                    data = _rows(b, off, int(lens[0]) + 9) if whole else \
+                        _rows(b, off + HEAD, int(lens[0]) - 22)
                 else:
                     data = [bytes(buf[o + HEAD:o + 9 + n]) for o, n in
                             zip(off.tolist(), lens.tolist())]
@@ -152,18 +168,22 @@ def records(channel_id: int, log_ns: np.ndarray, data: np.ndarray) -> np.ndarray
     """MCAP message records (N×(31+L) uint8) for N messages of L bytes on one channel;
     publish time = log time, sequence 0 (as rosbags writes them)."""
     n, L = data.shape
-    dt = np.dtype({"names": ["op", "len", "cid", "seq", "log", "pub", "data"],
-                   "formats": ["u1", "<u8", "<u2", "<u4", "<u8", "<u8", (np.uint8, (L,))],
-                   "offsets": [0, 1, 9, 11, 15, 23, 31], "itemsize": HEAD + L})
-    rec = np.zeros(n, dt)
-    rec["op"], rec["len"], rec["cid"] = MESSAGE_OP, 22 + L, channel_id
-    rec["log"] = rec["pub"] = log_ns
-    rec["data"] = data
-    return rec.view(np.uint8).reshape(n, HEAD + L)
+    out = np.empty((n, HEAD + L), np.uint8)
+    head = np.zeros(1, np.dtype({"names": ["op", "len", "cid"], "formats": ["u1", "<u8", "<u2"],
+                                 "offsets": [0, 1, 9], "itemsize": HEAD}))
+    head["op"], head["len"], head["cid"] = MESSAGE_OP, 22 + L, channel_id
+    out[:, :HEAD] = head.view(np.uint8)                # sequence 0
+    stamp = np.ascontiguousarray(log_ns, "<u8").view(np.uint8).reshape(n, 8)
+    out[:, 15:23] = stamp
+    out[:, 23:31] = stamp
+    out[:, HEAD:] = data
+    return out
 
 
-def write_chunk(storage, writer, blocks) -> bool:
-    """Append one chunk holding ``blocks`` [(connection, log ns, N×L data)] to a rosbags
+def write_chunk(storage, writer, blocks, whole: bool = False) -> bool:
+    """Append one chunk holding ``blocks`` [(connection, log ns, N×L data)] (``whole``: N×
+    (31+L) message records as :func:`iter_chunks` gives them, re-labelled with the
+    connection's channel id) to a rosbags
     ``McapWriter`` ``storage`` of ``writer`` (a rosbags Writer): the chunk record, its
     message indexes and its chunk index, plus the counts both keep. Returns False (nothing
     written) when the storage is not the one this was written against."""
@@ -183,18 +203,22 @@ def write_chunk(storage, writer, blocks) -> bool:
     parts, index, pos = [], [], 0
     t_lo, t_hi = min(int(b[1].min()) for b in blocks), max(int(b[1].max()) for b in blocks)
     for conn, log, data in blocks:
-        rec = records(conn.id, log, data)
+        if whole:
+            rec = data
+            rec[:, 9:11] = np.frombuffer(struct.pack("<H", conn.id), np.uint8)
+        else:
+            rec = records(conn.id, log, data)
         offs = pos + np.arange(len(rec), dtype=np.uint64) * np.uint64(rec.shape[1])
         index.append((conn.id, np.column_stack([np.asarray(log, np.uint64), offs])))
-        parts.append(rec.reshape(-1))
+        parts.append(rec)
         pos += rec.size
-    body = np.concatenate(parts)
     bio = storage.bio
     chunk_start = bio.tell()
     head = struct.pack("<BQQQQIIQ", CHUNK_OP, 8 + 8 + 8 + 4 + 4 + 8 + pos, t_lo, t_hi, pos, 0,
                        0, pos)
     bio.write(head)
-    bio.write(memoryview(body))
+    for rec in parts:
+        bio.write(memoryview(np.ascontiguousarray(rec)).cast("B"))
     chunk_end = bio.tell()
     offsets = []
     for cid, pairs in index:

@@ -72,13 +72,60 @@ def dri(t, f_seat_z, omega: float = OMEGA, zeta: float = ZETA):
     Returns (DRI, time of max δ in s, δ(t) array in m, running DRI array).
     """
     filt = DRIFilter(omega, zeta)
-    delta, running = np.empty(len(t)), np.empty(len(t))
-    for k, (tk, fk) in enumerate(zip(np.asarray(t, float).tolist(),
-                                     np.asarray(f_seat_z, float).tolist())):
-        running[k] = filt.step(tk, fk)
-        delta[k] = filt._x[0]
+    t, f = np.asarray(t, float), np.asarray(f_seat_z, float)
+    delta = _uniform(filt, t, f)
+    if delta is None:
+        delta, running = np.empty(len(t)), np.empty(len(t))
+        for k, (tk, fk) in enumerate(zip(t.tolist(), f.tolist())):
+            running[k] = filt.step(tk, fk)
+            delta[k] = filt._x[0]
+    else:
+        running = omega ** 2 * np.maximum.accumulate(np.maximum(delta, 0.0)) / G
+        filt.delta_max = max(float(delta.max()), 0.0)
     k = int(np.argmax(delta))
     return filt.value, float(t[k]), delta, running
+
+
+def _uniform(filt, t, f):
+    """δ(t) of the streaming filter in one pass when every interval has the same discrete
+    update (one sample rate): x_{k+1} = Φ x_k + G0 u_k + G1 Δu_k solved in Φ's eigenbasis
+    with a first-order recursive filter per mode (equal to the loop to rounding)."""
+    if len(t) < 3:
+        return None
+    dt = np.diff(t)
+    keys = np.round(dt * 1e12)
+    if not (dt > 0).all() or (keys != keys[0]).any():
+        return None
+    p00, p01, p10, p11, g0, g1, h0, h1 = filt._discrete(float(dt[0]))
+    lam, V = np.linalg.eig(np.array([[p00, p01], [p10, p11]]))
+    if abs(lam[0] - lam[1]) < 1e-9:
+        return None                      # a repeated mode: no eigenbasis, use the loop
+    u = f - G
+    du = np.diff(u)
+    b = np.stack([g0 * u[:-1] + h0 * du, g1 * u[:-1] + h1 * du])      # 2 × (N − 1)
+    c = np.linalg.solve(V, b.astype(complex))
+    y = np.zeros((2, len(t)), complex)
+    for i in range(2):
+        y[i, 1:] = _first_order(lam[i], c[i])
+    return (V @ y)[0].real
+
+
+def _first_order(lam, c, block=128):
+    """y_k = λ·y_{k−1} + c_{k−1}, y_0 = 0 (k = 1..N), |λ| < 1: within a block of ``block``
+    samples y = λ^k·cumsum(c_j·λ^−j) (λ^−block stays small, so no loss of precision), the
+    state carried from block to block."""
+    n = len(c)
+    out = np.empty(n, complex)
+    p = lam ** np.arange(block + 1)                 # λ^0 .. λ^block
+    inv = 1.0 / p[:-1]
+    y = 0.0
+    for a in range(0, n, block):
+        cb = c[a:a + block]
+        m = len(cb)
+        # y_{a+k+1} = λ^{k+1}·y_a + Σ_{j≤k} λ^{k−j}·c_{a+j}
+        out[a:a + m] = p[1:m + 1] * y + p[:m] * np.cumsum(cb * inv[:m])
+        y = out[a + m - 1]
+    return out
 
 
 def dri_step_theory(zeta: float = ZETA) -> float:

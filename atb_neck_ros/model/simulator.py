@@ -23,8 +23,6 @@ from operator import itemgetter
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
-from scipy.optimize import root
 
 from ..errors import UserError
 from .chain import chain_terms, rotate, solve_free, to_body
@@ -302,6 +300,8 @@ class Simulator:
             Q = self._joint(q[0], q[1], q[2], 0.0, 0.0, 0.0, t, None)
             return [g[i] + Q[i] for i in free]
 
+        from scipy.integrate import solve_ivp       # here: the batch path rarely needs them
+        from scipy.optimize import root
         tol = 1e-6 * (1 + abs(fx) + abs(fz))
         sol = root(residual, np.zeros(len(free)), method="hybr")
         if sol.success and np.all(np.abs(residual(sol.x)) < tol) and not _stable(residual, sol.x):

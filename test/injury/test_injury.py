@@ -73,3 +73,22 @@ def test_newton_check_on_the_l7_bag():
     res = r.result
     assert np.allclose(res.neck_fz, -L7.head_mass * res.head_fz, rtol=1e-3, atol=1e-6)
     assert res.neck_fz.min() < -800.0                              # compression at the peak
+
+
+def test_batch_dri_one_pass_equals_the_streaming_filter():
+    """dri() on a uniformly sampled record (one pass in the filter's eigenbasis) gives the
+    streaming DRIFilter's δ and running DRI to rounding; a jittered clock takes the loop."""
+    import numpy as np
+
+    from atb_neck_ros.injury.dri import DRIFilter, dri
+    rng = np.random.default_rng(3)
+    for t in (np.arange(0, 2.0, 1e-3), np.cumsum(rng.uniform(5e-4, 1.5e-3, 2000))):
+        f = 9.80665 + 80 * np.sin(5 * t) ** 8 + rng.normal(0, 1, len(t))
+        value, t_max, delta, running = dri(t, f)
+        filt, want_d, want_r = DRIFilter(), [], []
+        for tk, fk in zip(t.tolist(), f.tolist()):
+            want_r.append(filt.step(tk, fk))
+            want_d.append(filt._x[0])
+        assert abs(value - filt.value) <= 1e-12 * filt.value
+        assert np.abs(delta - want_d).max() <= 1e-12 * np.abs(want_d).max()
+        assert np.abs(running - want_r).max() <= 1e-12 * max(want_r)
