@@ -1,19 +1,29 @@
 #!/usr/bin/env python
-"""Node latency and throughput on loopback (issue: live node).
+"""Node latency and throughput on loopback (issues: live node; speed).
 
 In one run: the real head_neck_node and an echo node (same I/O, no model) each get a reliable
-1 kHz drive from this process, in PAIRS interleaved node/echo pairs (the median ratio is the
-figure; one pair alone varied 1.06-1.49 here); latency = drive publish -> predicted/head/imu receipt (matched by
-stamp). Reports median/p99 latency, their ratio, dropped samples over N at 1 kHz, and the
-highest rate (of a ladder) sustained with zero drops and median latency < 5 ms. Each process is started and stopped by
+1 kHz seat-drop drive from this process (benchmarks/drive_load.py), in PAIRS interleaved
+node/echo pairs (loopback timing drifts); latency = drive publish -> predicted/head/imu receipt
+(matched by stamp). Reports median, p99, p99.9 and max for both, their ratios, dropped samples
+over N at 1 kHz, and the highest rate (of a ladder) with zero drops and p99 < 5 ms.
+``--trace`` runs the node under benchmarks/node_trace.py and prints how long its callbacks and
+garbage collections took (what stalls the data path). Each process is started and stopped by
 pid on an isolated domain (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
+
+Targets (issue "speed"): node p99 <= 2x the echo's p99, p99.9 <= 10 ms, 0 drops over 10 000
+samples at 1 kHz; >= 3 kHz sustained with no drops and p99 < 5 ms.
+
+    benchmarks/bench_node.py [N] [--pairs 5] [--trace]
 """
 
+import argparse
+import json
 import os
 import signal
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
@@ -25,40 +35,38 @@ from sensor_msgs.msg import Imu  # noqa: E402
 from atb_neck_ros.ros.node import OUT_QOS  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-PAIRS = 5
+sys.path.insert(0, HERE)
+from drive_load import Publisher  # noqa: E402
+
+NODE = ["-m", "atb_neck_ros.ros.node"]
+TRACED = [os.path.join(HERE, "node_trace.py")]
+ECHO = [os.path.join(HERE, "echo_node.py")]
 
 
-def run_against(cmd, n, rate_hz):
+def _pct(lat, q):
+    return lat[min(len(lat) - 1, max(0, int(q * len(lat)) - 1))] if lat else None
+
+
+def run_against(cmd, n, rate_hz, env=None):
     proc = subprocess.Popen([sys.executable, *cmd], cwd=os.path.dirname(HERE),
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+                            start_new_session=True, env=env)
     node = rclpy.create_node("atb_neck_bench_driver")
     sent, got = {}, {}
-    pub = node.create_publisher(Imu, "/seat/imu", OUT_QOS)
 
     def on_pred(m):
         got[m.header.stamp.sec * 10**9 + m.header.stamp.nanosec] = time.perf_counter()
     node.create_subscription(Imu, "/predicted/head/imu", on_pred, OUT_QOS)
+    drive = Publisher(node, "/seat/imu", rate_hz)
     try:
-        end = time.monotonic() + 20
-        while time.monotonic() < end and (pub.get_subscription_count() == 0 or
+        end = time.monotonic() + 30
+        while time.monotonic() < end and (drive.pub.get_subscription_count() == 0 or
                                           node.count_publishers("/predicted/head/imu") == 0):
             rclpy.spin_once(node, timeout_sec=0.05)
         time.sleep(1.0)                                    # let the node switch QoS
         for _ in range(10):
             rclpy.spin_once(node, timeout_sec=0.05)
-        period = 1.0 / rate_hz
-        t0 = time.perf_counter()
-        msg = Imu()
-        for k in range(n):
-            due = t0 + k * period
-            while time.perf_counter() < due:
-                rclpy.spin_once(node, timeout_sec=0)
-            ns = 10**9 + k * int(period * 1e9)
-            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 10**9)
-            msg.linear_acceleration.z = 9.80665
-            sent[ns] = time.perf_counter()
-            pub.publish(msg)
+        drive.run(n, on_sent=lambda k, ns, tp: sent.__setitem__(ns, tp))
         end = time.monotonic() + 3
         while time.monotonic() < end and len(got) < n:
             rclpy.spin_once(node, timeout_sec=0.01)
@@ -66,41 +74,88 @@ def run_against(cmd, n, rate_hz):
         node.destroy_node()
         proc.send_signal(signal.SIGINT)
         try:
-            proc.wait(3)
+            proc.wait(5)
         except subprocess.TimeoutExpired:
             proc.kill()
+            proc.wait()
     lat = sorted((got[k] - sent[k]) * 1e3 for k in sent if k in got)
     return {"dropped": n - len(lat), "median_ms": statistics.median(lat) if lat else None,
-            "p99_ms": lat[int(0.99 * len(lat)) - 1] if lat else None}
+            "p99_ms": _pct(lat, 0.99), "p999_ms": _pct(lat, 0.999),
+            "max_ms": lat[-1] if lat else None}
+
+
+def _fmt(r):
+    if r["median_ms"] is None:
+        return f"nothing received (dropped {r['dropped']})"
+    return (f"median {r['median_ms']:.3f} ms, p99 {r['p99_ms']:.3f}, p99.9 {r['p999_ms']:.3f}, "
+            f"max {r['max_ms']:.2f}, dropped {r['dropped']}")
+
+
+def trace(n):
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "trace.json")
+        env = dict(os.environ, ATB_NECK_TRACE=path)
+        r = run_against(TRACED, n, 1000.0, env)
+        print(f"traced node @1 kHz: {_fmt(r)}")
+        if not os.path.exists(path):
+            print("no trace written (node did not exit cleanly)")
+            return
+        t = json.load(open(path))
+    for table, label in (("summary", "wall"), ("cpu", "CPU (the callback's own cost)")):
+        print(f"{label}:\n{'what':24s} {'n':>6s} {'median ms':>10s} {'p99 ms':>8s} "
+              f"{'max ms':>8s} {'total ms':>9s}")
+        for kind, v in sorted(t[table].items(), key=lambda kv: -kv[1]["max_ms"]):
+            print(f"{kind:24s} {v['n']:6d} {v['median_ms']:10.3f} {v['p99_ms']:8.3f} "
+                  f"{v['max_ms']:8.2f} {v['total_ms']:9.1f}")
+    t0 = t.get("first_drive") or 0.0
+    print("slowest: " + "; ".join(f"{k} {d * 1e3:.1f} ms at {s - t0:+.2f} s"
+                                  for k, s, d, _ in t["slowest"][:8]) + " (from the first sample)")
+    print("costliest (CPU): " + "; ".join(f"{k} {c * 1e3:.1f} ms at {s - t0:+.2f} s"
+                                          for k, s, _, c in t["costliest"][:8]))
 
 
 def main():
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 10000
+    ap = argparse.ArgumentParser()
+    ap.add_argument("n", nargs="?", type=int, default=10000)
+    ap.add_argument("--pairs", type=int, default=5)
+    ap.add_argument("--trace", action="store_true")
+    ap.add_argument("--no-ladder", action="store_true")
+    a = ap.parse_args()
     rclpy.init()
-    node_cmd = ["-m", "atb_neck_ros.ros.node"]
-    echo_cmd = [os.path.join(HERE, "echo_node.py")]
-    ratios = []
-    for trial in range(PAIRS):             # interleaved pairs: loopback timing drifts
-        e = run_against(echo_cmd, n, 1000.0)
-        m = run_against(node_cmd, n, 1000.0)
-        ratios.append(m["median_ms"] / e["median_ms"])
-        print(f"pair {trial + 1}: echo median {e['median_ms']:.3f} ms (p99 "
-              f"{e['p99_ms']:.3f}, dropped {e['dropped']}/{n}); node median "
-              f"{m['median_ms']:.3f} ms (p99 {m['p99_ms']:.3f}, dropped {m['dropped']}/{n}); "
-              f"ratio {ratios[-1]:.2f}")
-    print(f"median latency ratio node/echo over {PAIRS} pairs: {statistics.median(ratios):.2f} "
-          f"(range {min(ratios):.2f}-{max(ratios):.2f})")
-    best = None
-    for rate in (2000.0, 3000.0, 4000.0, 5000.0):
-        r = run_against(node_cmd, 4000, rate)
-        print(f"node  @{rate / 1000:.0f} kHz: dropped {r['dropped']}/4000, "
-              f"median {r['median_ms']:.3f} ms")
-        if r["dropped"] or r["median_ms"] > 5.0:      # queueing is not sustaining
-            break
-        best = rate
-    print(f"highest drive rate sustained without drops: "
-          f"{'below 2 kHz' if best is None else f'{best / 1000:.0f} kHz'}")
-    rclpy.try_shutdown()
+    try:
+        if a.trace:
+            trace(a.n)
+            return
+        rows = []
+        for trial in range(a.pairs):             # interleaved pairs: loopback timing drifts
+            e = run_against(ECHO, a.n, 1000.0)
+            m = run_against(NODE, a.n, 1000.0)
+            rows.append((e, m))
+            print(f"pair {trial + 1}: echo {_fmt(e)}\n        node {_fmt(m)}")
+        ok = [(e, m) for e, m in rows if e["median_ms"] and m["median_ms"]]
+        for key, label in (("median_ms", "median"), ("p99_ms", "p99"), ("p999_ms", "p99.9"),
+                           ("max_ms", "max")):
+            ratios = [m[key] / e[key] for e, m in ok]
+            node = statistics.median(m[key] for _, m in ok)
+            echo = statistics.median(e[key] for e, _ in ok)
+            print(f"{label:6s}: node {node:.3f} ms, echo {echo:.3f} ms; ratio node/echo "
+                  f"median {statistics.median(ratios):.2f} over {len(ok)} pairs (range "
+                  f"{min(ratios):.2f}-{max(ratios):.2f})")
+        print(f"dropped at 1 kHz: node {[m['dropped'] for _, m in rows]}, echo "
+              f"{[e['dropped'] for e, _ in rows]} (of {a.n} each)")
+        if a.no_ladder:
+            return
+        best = None
+        for rate in (2000.0, 3000.0, 4000.0, 5000.0):
+            r = run_against(NODE, 4000, rate)
+            print(f"node  @{rate / 1000:.0f} kHz: {_fmt(r)}")
+            if r["dropped"] or r["p99_ms"] is None or r["p99_ms"] > 5.0:
+                break                                   # queueing is not sustaining
+            best = rate
+        print(f"highest drive rate with no drops and p99 < 5 ms: "
+              f"{'below 2 kHz' if best is None else f'{best / 1000:.0f} kHz'}")
+    finally:
+        rclpy.try_shutdown()
 
 
 if __name__ == "__main__":

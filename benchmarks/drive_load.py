@@ -92,10 +92,11 @@ class Publisher:
         self.pub = node.create_publisher(Imu, topic, OUT_QOS)
         self.msg = Imu()
 
-    def run(self, n: int, on_sent=None, spin=None):
+    def run(self, n: int, on_sent=None, spin=None, start: int = 0):
+        """Publish samples ``start`` .. ``start + n − 1`` (stamps continue across calls)."""
         import rclpy
         period_ns = int(round(1e9 / self.rate))
-        stamps = 10**9 + np.arange(n, dtype=np.int64) * period_ns
+        stamps = 10**9 + np.arange(start, start + n, dtype=np.int64) * period_ns
         drive = seat_drop(stamps * 1e-9).tolist()
         msg, a = self.msg, self.msg.linear_acceleration
         t0 = time.perf_counter()
@@ -106,7 +107,7 @@ class Publisher:
                     spin()
                 else:
                     rclpy.spin_once(self.node, timeout_sec=0)
-            fx, fy, fz = self.transform(k, drive[k])
+            fx, fy, fz = self.transform(start + k, drive[k])
             msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 10**9)
             a.x, a.y, a.z = float(fx), float(fy), float(fz)
             sent = time.perf_counter()

@@ -15,6 +15,7 @@ import gc
 import math
 import sys
 import time
+from collections import deque
 
 import numpy as np
 import rclpy
@@ -42,6 +43,8 @@ DRIVE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT,
 OUT_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                      history=HistoryPolicy.KEEP_LAST)
 LIMIT = 1e6          # |specific force| above this (m/s², ~1e5 G) is not a measurement
+FULL_QOS_CHECK = 10  # every 10th QoS poll (2 s) reads every drive publisher's QoS
+STEP_TIMES = 2000    # step times kept for the diagnostics' mean and p99
 
 
 class HeadNeckNode(Node):
@@ -78,7 +81,7 @@ class HeadNeckNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.out = conv.OutputMessages()
         self.received = self.rejected = self.dropped = self.resets = 0
-        self.step_times = []
+        self.step_times = deque(maxlen=STEP_TIMES)
         self.state, self.last_event = "waiting for drive", ""
         self.previous_pass = (0.0, 0, "")   # head-z RMS (m/s²), samples, effects of last pass
         self.create_timer(0.2, self._publish_diagnostics)
@@ -87,8 +90,17 @@ class HeadNeckNode(Node):
 
     def _match_drive_qos(self):
         """Best-effort accepts every publisher; when all drive publishers offer RELIABLE,
-        subscribe reliably so no sample is lost (best-effort lost 23 of 2000 here)."""
+        subscribe reliably so no sample is lost (best-effort lost 23 of 2000 here).
+        The publisher count is cheap to poll; the QoS of every publisher (a graph query that
+        took up to ~0.1 ms per publisher here, in the data path) only when the count changes
+        and every FULL_QOS_CHECK-th poll."""
         topic = self.resolve_topic_name(self.cfg.drive_topic.lstrip("/"))
+        count = self.count_publishers(topic)
+        self._qos_polls = getattr(self, "_qos_polls", 0) + 1
+        if count == getattr(self, "_drive_publishers", None) and \
+                self._qos_polls % FULL_QOS_CHECK:
+            return
+        self._drive_publishers = count
         infos = self.get_publishers_info_by_topic(topic)
         reliable = bool(infos) and all(
             i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
@@ -128,6 +140,17 @@ class HeadNeckNode(Node):
             return SetParametersResult(successful=False, reason=str(e))
         self.pending = cfg        # takes effect from the next drive sample
         return SetParametersResult(successful=True)
+
+    def warm_up(self):
+        """Run the model and the DRI filter once on a resting sample, then forget it: what the
+        first sample loads and builds (the equilibrium solver's modules, the DRI's discrete
+        update) exists before start-up objects are frozen out of the collector's way."""
+        sim = Simulator(self.sim.model)
+        for k in range(3):
+            sim.step(k * 1e-3, 0.0, 0.0, 9.80665)
+        dri = DRIFilter()
+        for k in range(3):
+            dri.step(k * 1e-3, 9.80665)
 
     # -- data path -----------------------------------------------------------------------
     def _keep_pass_error(self):
@@ -202,8 +225,6 @@ class HeadNeckNode(Node):
         if res is not None:
             self._publish_residual(stamp, res)
         self.step_times.append(time.perf_counter() - tic)
-        if len(self.step_times) > 5000:
-            del self.step_times[:2500]
 
     def _on_measured(self, msg: Imu):
         a, w = msg.linear_acceleration, msg.angular_velocity
@@ -218,9 +239,15 @@ class HeadNeckNode(Node):
         self.pub_resid.publish(self.out.fill_residual(stamp, res))
 
     def _publish_diagnostics(self):
-        st = DiagnosticStatus(name="atb_neck: head/neck model", hardware_id="atb_neck_model")
+        # one status and one KeyValue per key, reused: building ~30 rclpy messages every 0.2 s
+        # cost ~1 ms in the data path (bench_node.py --trace), delaying the next samples
+        if not hasattr(self, "_diag"):
+            self._diag = (DiagnosticArray(), DiagnosticStatus(
+                name="atb_neck: head/neck model", hardware_id="atb_neck_model"), {})
+        arr, st, kv_msgs = self._diag
         rms = self.errors.rms()
-        times = np.array(self.step_times) * 1e6 if self.step_times else np.zeros(1)
+        times = np.fromiter(self.step_times, float, len(self.step_times)) * 1e6 \
+            if self.step_times else np.zeros(1)
         kv = {"state": self.state, "last_event": self.last_event,
               "samples_received": self.received, "samples_rejected": self.rejected,
               "samples_dropped": self.dropped, "resets": self.resets,
@@ -249,8 +276,14 @@ class HeadNeckNode(Node):
             elif min(fracs) < self.cfg.warn_fraction:
                 level, msg = DiagnosticStatus.WARN, "injury margin below warn_fraction"
         st.level, st.message = level, msg
-        st.values = [KeyValue(key=k, value=str(v)) for k, v in kv.items()]
-        arr = DiagnosticArray()
+        values = []
+        for k, v in kv.items():
+            item = kv_msgs.get(k)
+            if item is None:
+                item = kv_msgs[k] = KeyValue(key=k)
+            item.value = str(v)
+            values.append(item)
+        st.values = values
         arr.header.stamp = self.get_clock().now().to_msg()
         arr.status = [st]
         self.pub_diag.publish(arr)
@@ -261,8 +294,10 @@ def main(args=None):
     node = None
     try:
         node = HeadNeckNode()
-        # start-up objects (rclpy, numpy, scipy) out of the collector's way: full collections
-        # over them stalled the data path by ~50 ms (p99 latency at 1 kHz)
+        node.warm_up()
+        # start-up objects (rclpy, numpy, scipy, what the first sample loads) out of the
+        # collector's way: full collections over them stalled the data path by ~50 ms (p99
+        # latency at 1 kHz), and by 250 ms when the first sample imported scipy after it
         gc.collect()
         gc.freeze()
         # SingleThreadedExecutor by measurement: under rclpy.experimental.EventsExecutor this
