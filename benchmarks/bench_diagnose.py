@@ -57,7 +57,8 @@ def _compare_cands(where, old, new, problems):
             problems.append(f"{where}: candidate order {o['effect']} -> {n['effect']}")
             continue
         for k, v in o["params"].items():
-            s = max(o["sigma"].get(k, 0.0), n["sigma"].get(k, 0.0))
+            # 1 σ, or rounding for a coefficient resting on its bound with σ = 0
+            s = max(o["sigma"].get(k, 0.0), n["sigma"].get(k, 0.0), 1e-9 * (1 + abs(v)))
             if k in o["sigma"] and abs(n["params"][k] - v) > s:
                 problems.append(f"{where}: {o['effect']}.{k} {v:.6g} -> {n['params'][k]:.6g}"
                                 f" (1 σ {s:.3g})")
@@ -91,6 +92,9 @@ def main():
     quiet = dict(progress=lambda m: None)
     times, sims, lad = [], [], []
     d = steps = None
+    tic = time.perf_counter()
+    run(cfg, BAG)                 # the first model run of the process loads the kernel
+    warm = time.perf_counter() - tic
     for _ in range(a.runs):
         tic = time.perf_counter()
         r0 = run(cfg, BAG)
@@ -105,7 +109,9 @@ def main():
             lad.append(time.perf_counter() - tic)
     v = d["verdict"]
     med, sim = statistics.median(times), statistics.median(sims)
-    print(f"one simulate of the L7 bag (read + physics + injury): median {sim * 1e3:.1f} ms")
+    print(f"one simulate of the L7 bag (read + physics + injury): median {sim * 1e3:.1f} ms; "
+          f"the process's first: {warm:.2f} s (compiled kernel loaded from its cache, or "
+          f"compiled when the cache is cold) - add it to a diagnosis in a fresh process")
     print(f"diagnose L7: median {med:.2f} s (runs: {', '.join(f'{t:.2f}' for t in times)}; "
           f"target ≤ {TARGET_DIAGNOSE_S:g} s) = {med / sim:.0f}× one simulate; verdict "
           f"{v['missing_effect']} ({v['confidence']})")

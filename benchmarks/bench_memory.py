@@ -13,7 +13,6 @@ tests: ``--corrupt MODULE:FUNCTION`` passes every sample through FUNCTION(k, (fx
 import argparse
 import importlib
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -26,7 +25,7 @@ from sensor_msgs.msg import Imu  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from drive_load import Publisher, corrupt  # noqa: E402
+from drive_load import Publisher, corrupt, stop  # noqa: E402
 
 from atb_neck_ros.ros.node import OUT_QOS  # noqa: E402
 
@@ -77,12 +76,7 @@ def main():
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(5)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+        stop(proc)
     if len(readings) > 1:
         span = max(readings) - min(readings)
         after = readings[1:] if len(readings) > 2 else readings

@@ -19,7 +19,6 @@ samples at 1 kHz; >= 3 kHz sustained with no drops and p99 < 5 ms.
 import argparse
 import json
 import os
-import signal
 import statistics
 import subprocess
 import sys
@@ -36,7 +35,7 @@ from atb_neck_ros.ros.node import OUT_QOS  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from drive_load import Publisher  # noqa: E402
+from drive_load import Publisher, stop  # noqa: E402
 
 NODE = ["-m", "atb_neck_ros.ros.node"]
 TRACED = [os.path.join(HERE, "node_trace.py")]
@@ -72,12 +71,7 @@ def run_against(cmd, n, rate_hz, env=None):
             rclpy.spin_once(node, timeout_sec=0.01)
     finally:
         node.destroy_node()
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(5)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+        stop(proc)
     lat = sorted((got[k] - sent[k]) * 1e3 for k in sent if k in got)
     return {"dropped": n - len(lat), "median_ms": statistics.median(lat) if lat else None,
             "p99_ms": _pct(lat, 0.99), "p999_ms": _pct(lat, 0.999),

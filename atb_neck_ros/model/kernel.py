@@ -2,8 +2,8 @@
 numba function, for :func:`~atb_neck_ros.model.simulator.simulate` on library models.
 
 The same equations as the general Python path (``chain.chain_terms``, ``chain.solve_free``,
-the effect modules' laws, ``Simulator._integrate`` and its output row), written out over a
-flat parameter vector; test/model/test_kernel.py proves every effect combination equal to
+the slip laws, ``Simulator._integrate`` and its output row) written out over a flat parameter
+vector, and the ATB pitch law compiled from ``effects.pitch_joint.atb_torque`` itself; test/model/test_kernel.py proves every effect combination equal to
 the general kernel to 1e-12. Any effect the kernel does not know (a plugin, a changed library
 entry: checked by identity) or a model hook it does not implement sends ``simulate`` back to
 the general Python path, as does a missing numba.
@@ -20,6 +20,7 @@ import numpy as np
 
 from .effects import (active_muscle, head_pitch, helmet_mass, neck_pitch, seat_coupling,
                       slip_hardening, slip_joint, slip_quadratic_damping)
+from .effects.pitch_joint import atb_torque
 
 # The library effects this kernel implements, by identity (a plugin reusing a name is not one)
 KNOWN = {m.EFFECT.name: m.EFFECT for m in (
@@ -127,18 +128,35 @@ def _kernel():
     return _RUN
 
 
+def _dependency_stamp() -> str:
+    """Hash of the sources compiled into the kernel from other modules: numba's cache checks
+    only this file's time stamp, so a changed pitch law must invalidate it here."""
+    import hashlib
+    import inspect
+    from .effects import pitch_joint
+    return hashlib.sha256(inspect.getsource(pitch_joint).encode()).hexdigest()
+
+
 def _compile(numba):
+    from pathlib import Path
+
     from numba.extending import register_jitable
     # helpers compile into the kernel's one library (one cache entry to load), resolved as
     # module globals, so they are replaced here before the kernel is compiled
     for name, fn in _PY.items():
-        if name != "simulate_kernel":
+        if name not in ("simulate_kernel", "equilibrium_kernel"):
             globals()[name] = register_jitable(fn)
+    stamp = _dependency_stamp()
     out = []
     for name in ("simulate_kernel", "equilibrium_kernel"):
         try:
             fn = numba.njit(cache=True, error_model="numpy")(_PY[name])
-        except RuntimeError:        # no writable cache location: compile in memory
+            mark = Path(fn._cache._cache_path) / f"{name}.deps"
+            if not mark.is_file() or mark.read_text() != stamp:
+                fn._cache.flush()               # compiled against another pitch law
+                mark.write_text(stamp)
+        except (RuntimeError, OSError, AttributeError):
+            # no writable cache location (or not numba's layout): compile in memory
             fn = numba.njit(cache=False, error_model="numpy")(_PY[name])
         out.append(fn)
     return tuple(out)
@@ -146,24 +164,8 @@ def _compile(numba):
 
 # ---- the kernel (numba-compilable Python; helpers are looked up as module globals) -------
 
-def atb_torque(d, om, S1, S2, S3, S4, S5, V1, V2, V3):
-    """effects.pitch_joint.atb_torque with d = θ − θ0 (thesis eqs 4-1..4-4)."""
-    a = abs(d)
-    spring = S1 * a
-    if a > S5:
-        e = a - S5
-        stop = S2 * e * e + S3 * e * e * e
-        if d * om < 0.0:
-            stop *= S4
-        spring += stop
-    if d < 0.0:
-        spring = -spring
-    elif d == 0.0:
-        spring = 0.0
-    return -spring - (V1 * om + V2 * om / max(abs(om), V3))
-
-
 def pitch(P, base, th, om):
+    """effects.pitch_joint.atb_torque itself (compiled), at θ − θ0."""
     return atb_torque(th - P[base + 8], om, P[base], P[base + 1], P[base + 2], P[base + 3],
                       P[base + 4], P[base + 5], P[base + 6], P[base + 7])
 
