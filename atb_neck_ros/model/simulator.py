@@ -372,10 +372,11 @@ def simulate(model: Model, t: np.ndarray, f: np.ndarray, compiled: bool = True) 
         mag = math.sqrt(fx * fx + fy * fy + fz * fz)
         t_on = float(t[0]) if mag > model.spec.onset_threshold else None
         out, t_on = kernel.run(model, t, f, tuple(q) + (0.0, 0.0, 0.0) + filt, t_on)
-        return Result(out, t_on)
-    sim = Simulator(model)
-    out = np.empty((len(t), len(OUTPUT_FIELDS)))
-    step = sim.step
-    for k, (tk, (fx, fy, fz)) in enumerate(zip(t.tolist(), f.tolist())):
-        out[k] = step(tk, fx, fy, fz)
-    return Result(out, sim.t_on)
+    else:
+        sim = Simulator(model)
+        out = np.empty((len(t), len(OUTPUT_FIELDS)))
+        step = sim.step
+        for k, (tk, (fx, fy, fz)) in enumerate(zip(t.tolist(), f.tolist())):
+            out[k] = step(tk, fx, fy, fz)
+        t_on = sim.t_on
+    return Result(out, t_on)
