@@ -153,9 +153,9 @@ def _read_fast(path, topics, keep_raw):
                     if name not in lays:
                         lays[name] = cdr.layout_of(mt, data[0])
                     arr = lays[name].decode(data) if lays[name] is not None else None
-                    if arr is not None:
+                    if arr is not None:       # keep only the numbers (flat memory)
                         pieces[name].append((log, cdr.stamps(arr),
-                                             *_convert_array(mt, arr, lays[name])))
+                                             _convert_array(mt, arr, lays[name])[0]))
                         continue
                 if pieces[name] and name not in generic:
                     raise _Fallback(name)          # decoded so far, now another layout
@@ -165,7 +165,7 @@ def _read_fast(path, topics, keep_raw):
         return None
     decoded, msgs, raws = {}, {}, {}
     for name in wanted:
-        ps = pieces[name]
+        ps = pieces.pop(name)
         log = np.concatenate([p[0] for p in ps]) if ps else np.zeros(0, np.int64)
         order = np.argsort(log, kind="stable")
         if keep_raw:
@@ -176,12 +176,25 @@ def _read_fast(path, topics, keep_raw):
             msgs[name] = [TYPESTORE.deserialize_cdr(flat[i], present[name])
                           for i in order.tolist()]
             continue
-        t = np.concatenate([p[1] for p in ps])[order]
-        values = {k: (np.concatenate([p[2][k] for p in ps])[order]
-                      if isinstance(v, np.ndarray) else v) for k, v in ps[0][2].items()}
-        check = np.concatenate([p[3] for p in ps])[order]
-        decoded[name] = (t, values, check, lays[name].frame_id)
+        in_order = bool((np.diff(log) >= 0).all())
+
+        def joined(arrays):
+            a = np.concatenate(arrays)
+            return a if in_order else a[order]
+        t = joined([p[1] for p in ps])
+        values = {k: (joined([p[2][k] for p in ps]) if isinstance(v, np.ndarray) else v)
+                  for k, v in ps[0][2].items()}
+        del ps
+        decoded[name] = (t, values, _checked(present[name], values), lays[name].frame_id)
     return present, decoded, msgs, raws
+
+
+def _checked(msgtype, values):
+    """The columns ``_clean`` checks for NaN, as ``_convert`` returns them."""
+    keys = {"sensor_msgs/msg/Imu": ("lin", "ang"), "geometry_msgs/msg/PointStamped": ("point",),
+            "geometry_msgs/msg/WrenchStamped": ("force", "torque"),
+            "sensor_msgs/msg/JointState": ("position", "velocity", "effort")}[msgtype]
+    return np.hstack([values[k] for k in keys])
 
 
 def _clean(path, topic, t, values, check):
