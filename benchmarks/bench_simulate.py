@@ -73,9 +73,13 @@ def _command(bag, cfg, out):
     exe = Path(sys.executable).with_name("atb-neck")
     cmd = ([str(exe)] if exe.exists() else [sys.executable, "-m", "atb_neck_ros.cli"]) + [
         "simulate", str(bag), "--config", str(cfg), "--drive", "/seat/imu", "-o", str(out)]
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
     tic = time.perf_counter()
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, cwd=ROOT)
-    return time.perf_counter() - tic
+    wall = time.perf_counter() - tic
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    _command.cpu = (after.ru_utime - ru.ru_utime) + (after.ru_stime - ru.ru_stime)
+    return wall
 
 
 def speed(tmp):
@@ -95,13 +99,16 @@ def speed(tmp):
             w, c = _in_process(bag, cfg, tmp / f"{name}_{k}".replace(" ", "_"))
             walls.append(w)
             cpus.append(c)
+        cmd_cpu = []
         for k in range(3):
             cmds.append(_command(bag, cfg, tmp / f"{name}_cmd{k}".replace(" ", "_")))
-        w, c, cm = (statistics.median(x) for x in (walls, cpus, cmds))
+            cmd_cpu.append(_command.cpu)
+        w, c, cm, cc = (statistics.median(x) for x in (walls, cpus, cmds, cmd_cpu))
         print(f"simulate {name}: in-process {w * 1e3:.0f} ms wall = {SECONDS / w:.0f}x real "
               f"time (CPU {c * 1e3:.0f} ms = {SECONDS / c:.0f}x; target >= "
               f"{TARGETS[name]:g}x), {w / base:.1f}x the bag copy; whole command "
-              f"{cm:.2f} s = {SECONDS / cm:.0f}x real time")
+              f"{cm:.2f} s = {SECONDS / cm:.0f}x real time (CPU {cc:.2f} s = "
+              f"{SECONDS / cc:.0f}x, start-up and imports included)")
 
 
 def memory(tmp):
