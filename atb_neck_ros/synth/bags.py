@@ -108,7 +108,7 @@ def make_hidden(out_dir, seed=11):
         eff = {k: dict(v) for k, v in l7.SLIP_III.items()}
         if effect:
             eff[effect] = dict(params)
-        r = simulate(build(ModelSpec(eff)), t, f)
+        r = simulate(build(ModelSpec(eff)), t, f, compiled=False)   # bit for bit, as l7.truth
         head_lin = np.c_[r.head_fx, np.zeros_like(t), r.head_fz]
         head_ang = np.c_[np.zeros_like(t), r.head_rate, np.zeros_like(t)]
         path = out_dir / name
