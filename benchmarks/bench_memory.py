@@ -25,9 +25,10 @@ from sensor_msgs.msg import Imu  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from drive_load import Publisher, corrupt, stop  # noqa: E402
+from drive_load import Publisher, corrupt  # noqa: E402
 
 from atb_neck_ros.ros.node import OUT_QOS  # noqa: E402
+from atb_neck_ros.ros.replay import stop  # noqa: E402
 
 TOLERANCE_MB = 5.0
 

@@ -32,10 +32,11 @@ import rclpy  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
 
 from atb_neck_ros.ros.node import OUT_QOS  # noqa: E402
+from atb_neck_ros.ros.replay import stop  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from drive_load import Publisher, stop  # noqa: E402
+from drive_load import Publisher  # noqa: E402
 
 NODE = ["-m", "atb_neck_ros.ros.node"]
 TRACED = [os.path.join(HERE, "node_trace.py")]

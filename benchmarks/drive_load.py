@@ -116,18 +116,6 @@ class Publisher:
                 on_sent(k, ns, sent)
 
 
-def stop(proc, timeout: float = 5.0) -> None:
-    """Stop a child by its pid: SIGINT, then SIGKILL after ``timeout`` s."""
-    import signal
-    import subprocess
-    proc.send_signal(signal.SIGINT)
-    try:
-        proc.wait(timeout)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait()
-
-
 def main():
     import os
 
