@@ -143,9 +143,12 @@ def _compile(numba):
     from numba.extending import register_jitable
     # helpers compile into the kernel's one library (one cache entry to load), resolved as
     # module globals, so they are replaced here before the kernel is compiled
+    import inspect
     for name, fn in _PY.items():
         if name not in ("simulate_kernel", "equilibrium_kernel"):
             globals()[name] = register_jitable(fn)
+    if "theta0" in inspect.signature(atb_torque).parameters:
+        globals()["pitch"] = globals()["pitch_theta0"]
     stamp = _dependency_stamp()
     out = []
     for name in ("simulate_kernel", "equilibrium_kernel"):
@@ -168,6 +171,12 @@ def pitch(P, base, th, om):
     """effects.pitch_joint.atb_torque itself (compiled), at θ − θ0."""
     return atb_torque(th - P[base + 8], om, P[base], P[base + 1], P[base + 2], P[base + 3],
                       P[base + 4], P[base + 5], P[base + 6], P[base + 7])
+
+
+def pitch_theta0(P, base, th, om):
+    """The same where the law takes the neutral angle θ0 itself (its last argument)."""
+    return atb_torque(th, om, P[base], P[base + 1], P[base + 2], P[base + 3], P[base + 4],
+                      P[base + 5], P[base + 6], P[base + 7], P[base + 8])
 
 
 def slip_force(P, s, v, t, t_on):
@@ -445,5 +454,5 @@ def equilibrium_kernel(P, fx, fz, t, tol, q):
 
 
 _PY = {name: globals()[name] for name in (
-    "atb_torque", "pitch", "slip_force", "chain", "solve", "torso", "accel", "rate",
-    "output_row", "static_residual", "equilibrium_kernel", "simulate_kernel")}
+    "atb_torque", "pitch", "pitch_theta0", "slip_force", "chain", "solve", "torso", "accel",
+    "rate", "output_row", "static_residual", "equilibrium_kernel", "simulate_kernel")}

@@ -19,9 +19,13 @@ VALUES = {
     "slip_joint": {"k1": 8756.34, "c1": 262.690},
     "slip_hardening": {"k2": 689476.0},
     "slip_quadratic_damping": {"c2": 500.0},
-    "neck_pitch": dict(S1=300.0, S2=1854.54, S3=100.0, S4=0.7, S5=0.05, V1=1.0, V2=0.5,
-                       V3=0.1),
-    "head_pitch": dict(S1=40.0, S2=1854.54, S3=50.0, S4=0.7, S5=0.06, V1=2.0, V2=0.5, V3=0.1),
+    # (with every parameter the library has, e.g. a neutral angle θ0, at its typical value)
+    "neck_pitch": {**REGISTRY["neck_pitch"].typical(),
+                   **dict(S1=300.0, S2=1854.54, S3=100.0, S4=0.7, S5=0.05, V1=1.0, V2=0.5,
+                          V3=0.1)},
+    "head_pitch": {**REGISTRY["head_pitch"].typical(),
+                   **dict(S1=40.0, S2=1854.54, S3=50.0, S4=0.7, S5=0.06, V1=2.0, V2=0.5,
+                          V3=0.1)},
     "active_muscle": {"t_delay": 0.02, "tau": 0.02, "K_m": 2e4, "C_m": 300.0},
     "seat_coupling": {"omega": 60.0, "zeta": 0.3},
     "helmet_mass": {"dm": 1.2, "dx": 0.03, "dz": 0.02},
@@ -111,6 +115,9 @@ def test_kernel_equals_general_beyond_the_pitch_stops_and_unequal_steps():
     eff = {"neck_pitch": dict(VALUES["neck_pitch"], S1=0.0, S5=0.3),
            "head_pitch": dict(VALUES["head_pitch"], S1=0.0, S5=0.3),
            "seat_coupling": VALUES["seat_coupling"]}
+    for p in (eff["neck_pitch"], eff["head_pitch"]):
+        if "theta0" in p:                       # a neutral angle, where the law has one
+            p["theta0"] = 0.05
     t, f = haversine_drive(seated_until=0.05, x_frac=1.0, t_end=0.3)
     t = t + np.random.default_rng(1).uniform(0, 4e-4, len(t))      # 1-2 substeps per sample
     model = build(ModelSpec(eff, max_step=8e-4))
