@@ -146,8 +146,11 @@ class HeadNeckNode(Node):
         first sample loads and builds (the equilibrium solver's modules, the DRI's discrete
         update) exists before start-up objects are frozen out of the collector's way."""
         sim = Simulator(self.sim.model)
-        for k in range(3):
-            sim.step(k * 1e-3, 0.0, 0.0, 9.80665)
+        try:
+            for k in range(3):
+                sim.step(k * 1e-3, 0.0, 0.0, 9.80665)
+        except (UserError, ValueError, ZeroDivisionError, OverflowError):
+            pass                  # a model without a resting posture: the data path says so
         dri = DRIFilter()
         for k in range(3):
             dri.step(k * 1e-3, 9.80665)
@@ -239,8 +242,8 @@ class HeadNeckNode(Node):
         self.pub_resid.publish(self.out.fill_residual(stamp, res))
 
     def _publish_diagnostics(self):
-        # one status and one KeyValue per key, reused: building ~30 rclpy messages every 0.2 s
-        # cost ~1 ms in the data path (bench_node.py --trace), delaying the next samples
+        # runs in the data path every 0.2 s (≈ 0.2 ms of CPU, bench_node.py --trace): the
+        # status and one KeyValue per key are allocated once and refilled
         if not hasattr(self, "_diag"):
             self._diag = (DiagnosticArray(), DiagnosticStatus(
                 name="atb_neck: head/neck model", hardware_id="atb_neck_model"), {})
