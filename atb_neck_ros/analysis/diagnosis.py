@@ -11,11 +11,13 @@ baseline counted with k = 0), the explained fraction of the baseline residual, p
 with 1-σ uncertainty, parameters on a bound.
 
 Verdict (SPEC §6): ``high`` needs ΔBIC ≤ −10, ≥ 10 better than the runner-up, no fitted
-parameter of the effect on a bound, and completeness: the residual is consistent with the
-measurement noise (whitened RMS ≤ 1.3, each channel ≤ 1.5, mean lag-1 autocorrelation ≤ 0.3)
-after adding it, or
-becomes so when the search continues greedily with further library effects. ``ambiguous`` when
-significant but any of those fails; ``none`` when no candidate is significant.
+parameter of the effect on a bound, completeness (`consistent`: the residual, channel by
+channel, is what the noise floor predicts) after adding it or after a greedy continuation
+with further library effects, and no misnaming (`_chain_failures`: the named effect carries the
+chain, every addition is significant, off its bounds and of non-negligible size).
+``ambiguous`` when significant but any of those fails; ``none`` when no candidate is
+significant. Every bound below is derived in its docstring from the distribution of its
+statistic when the model is correct; none is tuned on our bags.
 """
 
 from __future__ import annotations
@@ -23,17 +25,19 @@ from __future__ import annotations
 import os
 import sys
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 
 import numpy as np
+from scipy import stats
 
 from ..errors import UserError
 from ..model.effects import REGISTRY
-from .fitting import Fit, _z, fit, make_problem
+from .fitting import Fit, _z, fit, floors_for, make_problem
 
-SIGNIFICANT = -10.0
-CONSISTENT_RMS = 1.3
-CHANNEL_RMS = 1.5
-WHITE_LAG1 = 0.3
+SIGNIFICANT = -10.0          # SPEC §6: ΔBIC against the baseline, and the gap to the runner-up
+SEPARATED = 10.0
+ALPHA = 0.01                 # false-alarm rate of the completeness test (see `consistent`)
+MIN_SIZE = 1.0               # an addition's explained part, RMS in noise floors (see below)
 GREEDY_DEPTH = 3
 
 
@@ -42,30 +46,135 @@ def candidates_for(spec) -> list:
             if name not in spec.effects and all(r in spec.effects for r in eff.requires)]
 
 
+def _acf(c, lags):
+    den = float(c @ c)
+    return np.array([float(c[k:] @ c[:-k]) / den if den > 0 else 0.0 for k in lags])
+
+
 def residual_stats(fit_: Fit, problem) -> dict:
-    """Per channel: whitened residual RMS (× noise) and lag-1 autocorrelation (whiteness)."""
+    """Per channel: the residual against its noise floor, and the two completeness tests.
+
+    With a correct model the scored residual of a channel (n samples, whitened by the floor
+    σ̂ of the model being judged, `fitting.floors_for`, ν₂ = its effective dof) is the same
+    noise process as in the quiet segment. Hence:
+
+    - variance: mean(r²) = s²/σ̂² is a ratio of two independent variance estimates of one
+      process, ~ F(ν₁, ν₂) with ν₁ = n / inflation (the floor's autocorrelation makes n
+      samples worth fewer; ν₂ carries the floor's own uncertainty — a short quiet segment
+      widens the bound instead of making false alarms). Bound: the F quantile 1 − α′.
+    - colour: the autocorrelation at lags 1..K (K = the floor's, ≤ 10) compared with the
+      floor's own (so filtered sensor noise, or drive noise through a slow mode, is not
+      "structure"). Each difference ρ̂ₖ − ρₖ⁽⁰⁾ is ≈ N(0, inflation·(1/n + 1/n₀)) (Bartlett),
+      nearly independent across lags, so Q = Σ (ρ̂ₖ − ρₖ⁽⁰⁾)² / that variance ~ χ²_K
+      (a portmanteau test, Ljung–Box in form). Bound: the χ² quantile 1 − α′. A structured
+      residual (smooth, correlated over many lags) shows in every term; lag 1 alone is
+      reported as ``lag1``.
+
+    α′ = ALPHA / (2 · channels) (Bonferroni over both tests on every channel): a correct
+    model is called incomplete in at most ALPHA = 1 % of records. That error costs an
+    "ambiguous"; a smaller α buys it with power against out-of-library structure."""
     r = problem.residual(fit_.spec)
+    floors = floors_for(problem, fit_.spec)
+    m = 2 * len(problem.chans)
+    a1 = ALPHA / m
     out, i = {}, 0
-    for name, tm, _, _ in problem.chans:
-        seg = r[i:i + len(tm)]
+    for name, tm, _, sigma in problem.chans:
+        fl = floors.get(name)
+        # the fits whiten by the config's floor; judge against the floor of this model
+        seg = r[i:i + len(tm)] * (sigma / fl.sigma if fl else 1.0)
         i += len(tm)
-        c = seg - seg.mean()
-        den = float(c @ c)
-        lag1 = float(c[1:] @ c[:-1]) / den if den > 0 and len(c) > 3 else 0.0
-        out[name] = {"rms_over_noise": float(np.sqrt(np.mean(seg * seg))), "lag1": lag1,
-                     "n": len(seg)}
+        n = len(seg)
+        lags = range(1, (len(fl.acf) if fl else 1) + 1)
+        ref = np.array(fl.acf if fl else [0.0])
+        infl = fl.inflation if fl else 1.0
+        n0 = fl.n if fl else n
+        ratio = float(np.mean(seg * seg))
+        f_crit = float(stats.f.ppf(1 - a1, max(n / infl, 1.0), max(fl.dof if fl else n, 1.0)))
+        rho = _acf(seg - seg.mean(), lags) if n > 3 * len(ref) else np.zeros(len(ref))
+        q = float(np.sum((rho - ref) ** 2) / (infl * (1.0 / n + 1.0 / n0)))
+        q_crit = float(stats.chi2.ppf(1 - a1, len(ref)))
+        out[name] = {"rms_over_noise": float(np.sqrt(ratio)), "lag1": float(rho[0]),
+                     "floor": fl.sigma if fl else sigma,
+                     "n": n, "variance_ratio": ratio, "variance_bound": f_crit,
+                     "portmanteau": q, "portmanteau_bound": q_crit,
+                     "consistent": bool(ratio <= f_crit and q <= q_crit)}
     return out
 
 
-def consistent(fit_: Fit, problem) -> bool:
-    """Residual consistent with the measurement noise: whitened RMS ≤ 1.3 overall, every
-    channel ≤ 1.5, and the sample-weighted lag-1 autocorrelation ≤ 0.3. (Sensor noise on the
-    drive excites lightly damped modes in the model, so one channel alone may be coloured.)"""
-    st = residual_stats(fit_, problem)
-    n = sum(v["n"] for v in st.values())
-    lag = sum(v["lag1"] * v["n"] for v in st.values()) / n if n else 0.0
-    return (fit_.rms <= CONSISTENT_RMS and lag <= WHITE_LAG1
-            and all(v["rms_over_noise"] <= CHANNEL_RMS for v in st.values()))
+def consistent(fit_: Fit, problem, st=None) -> bool:
+    """Completeness: every channel passes both tests of `residual_stats`. Per channel, never
+    pooled: white channels would otherwise dilute a structured one."""
+    st = st or residual_stats(fit_, problem)
+    return all(v["consistent"] for v in st.values())
+
+
+def uncertainty(fit_: Fit, problem, draws: int = 24, seed: int = 0) -> dict:
+    """1-σ parameter uncertainties (SI) counting the drive sensor's noise (a sandwich).
+
+    ``Fit.uncertainty`` (s²(JᵀJ)⁻¹) assumes white residuals. Here they are not: the drive's
+    noise passes through the model into every predicted channel, low-passed by its modes, so
+    it is correlated in time and along the Jacobian's columns — on held-out bags with a noisy
+    seat IMU the white-residual σ came out 2–3× too small. With e the whitened residual noise,
+    cov = (JᵀJ)⁻¹ E[Jᵀe eᵀJ] (JᵀJ)⁻¹, and e = the head sensors' white noise (variance
+    (σ_measured/σ_floor)² per channel) + the drive noise through the fitted model, the latter
+    by Monte Carlo: ``draws`` white drive-noise records of the quiet segment's σ per axis,
+    each response = residual(drive + noise) − residual(drive) (linearised about the fit).
+    The result is never below the white-residual σ (which also carries any misfit)."""
+    plain = fit_.uncertainty()
+    J = fit_.jac
+    if J is None or fit_.n <= fit_.k or J.shape[0] != problem.n:
+        return plain
+    w = np.concatenate([np.full(len(tm), (problem.noise.get(nm, s) / s) ** 2)
+                        for nm, tm, _, s in problem.chans])
+    B = J.T @ (w[:, None] * J)
+    sd = np.asarray(problem.drive_noise, float)
+    if np.any(sd > 0):
+        base = problem.residual(fit_.spec)
+        rng = np.random.default_rng(seed)
+        for _ in range(draws):
+            noisy = replace(problem, f=problem.f + rng.normal(0.0, 1.0, problem.f.shape) * sd)
+            g = J.T @ (noisy.residual(fit_.spec) - base)
+            B += np.outer(g, g) / draws
+    A = np.linalg.pinv(J.T @ J)
+    cov = A @ B @ A
+    out = {}
+    for i, (name, p) in enumerate(fit_.free):
+        key = f"{name}.{p.name}"
+        s = float(np.sqrt(max(cov[i, i], 0.0)) * (p.upper - p.lower))
+        out[key] = max(s, plain.get(key, 0.0))
+    return out
+
+
+def _chain_failures(problem, base, best, steps) -> list:
+    """Why a completed chain may still not name its first effect with confidence.
+
+    ``steps``: [(name, fit before, fit after)] of the greedy additions. The verdict names the
+    chain's first effect, so it must rest on that effect:
+
+    - it explains at least half of what the whole chain explains (RSS_base − RSS_best ≥
+      ½ (RSS_base − RSS_chain)): otherwise the record is mostly explained by the others and
+      the name is an accident of the search order;
+    - every addition is significant by itself against the chain before it (ΔBIC ≤ −10),
+      off its bounds, and of non-negligible size: the part of the residual it explains,
+      √(ΔRSS/n) in noise floors, is at least MIN_SIZE = 1, i.e. the addition changes the
+      prediction by as much as the noise per sample. Below that an addition is fitting
+      structure at the noise level; any flexible effect can do that to out-of-library
+      residue of that size (a 0.13 kg helmet "completing" a wrong muscle fit), and a real
+      second effect that small cannot be told apart from it — so the verdict stays
+      ambiguous rather than confident."""
+    out = []
+    if steps and (base.rss - best.rss) < 0.5 * (base.rss - steps[-1][2].rss):
+        out.append(f"the named effect explains less than half of what the chain "
+                   f"{' + '.join(s[0] for s in steps)} adds to it")
+    for name, before, after in steps:
+        size = np.sqrt(max(before.rss - after.rss, 0.0) / problem.n)
+        if size < MIN_SIZE:
+            out.append(f"{name} completes the chain with a negligible part "
+                       f"({size:.2f} noise floors RMS < {MIN_SIZE:g})")
+        bound = after.on_bound({name})
+        if bound:
+            out.append(f"{name} completes the chain on a bound: {', '.join(bound)}")
+    return out
 
 
 _PROBLEM = None
@@ -139,8 +248,9 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
         cands.append({
             "effect": name,
             "params": {k: float(v) for k, v in f.spec.effects[name].items()},
-            "uncertainty": {k.split(".", 1)[1]: v for k, v in f.uncertainty().items()
-                            if k.startswith(name + ".")},
+            "uncertainty": {k.split(".", 1)[1]: v for k, v in (
+                uncertainty(f, problem) if f.bic - base.bic <= SIGNIFICANT
+                else f.uncertainty()).items() if k.startswith(name + ".")},
             "explained_fraction": float(1.0 - f.rss / base.rss),
             "delta_bic": float(f.bic - base.bic),
             "on_bound": f.on_bound({name}),
@@ -151,6 +261,8 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     verdict = _verdict(problem, base, ranked, names, workers, progress, tuple(refit))
     return {
         "noise": {k: float(v) for k, v in problem.noise.items()},
+        "residual_noise": {k: fl.sigma for k, fl in problem.floors.items()},
+        "residual_noise_dof": {k: fl.dof for k, fl in problem.floors.items()},
         "baseline_rms_over_noise": float(np.sqrt(rss_given / problem.n)),
         "baseline_residual": residual_stats(base, problem),
         "candidates": cands,
@@ -166,25 +278,24 @@ def _verdict(problem, base, ranked, names, workers, progress, refit=()):
     if d_best > SIGNIFICANT:
         why = ("no candidate is significant (best " f"{best_name}: ΔBIC {d_best:.1f} > "
                f"{SIGNIFICANT:g})")
-        if base.rms <= CONSISTENT_RMS:
+        if consistent(base, problem):
             why += "; the model already fits to the noise"
         return {"missing_effect": None, "confidence": "none", "reason": why}
     failures = []
-    if len(ranked) > 1 and ranked[1][1].bic - best.bic < 10.0:
+    if len(ranked) > 1 and ranked[1][1].bic - best.bic < SEPARATED:
         failures.append(f"not separated from {ranked[1][0]} (ΔBIC gap "
-                        f"{ranked[1][1].bic - best.bic:.1f} < 10)")
+                        f"{ranked[1][1].bic - best.bic:.1f} < {SEPARATED:g})")
     bound = best.on_bound({best_name})
     if bound:
         failures.append(f"fitted on a bound: {', '.join(bound)}")
-    chain = [best_name]
-    complete = consistent(best, problem)
+    chain, steps = [best_name], []
+    st = residual_stats(best, problem)
+    complete = consistent(best, problem, st)
     cur = best
     # greedy continuation: refit every remaining candidate jointly with the chain so far (an
     # effect insignificant alone can matter once another is in: muscle after seat coupling)
     remaining = [n for n, _ in ranked[1:]]
-    depth = 0
-    while not complete and remaining and depth < GREEDY_DEPTH:
-        depth += 1
+    while not complete and remaining and len(steps) < GREEDY_DEPTH:
         progress(f"completeness: searching greedily after {' + '.join(chain)}")
         more = _fit_all(problem, cur.spec, remaining, workers, progress, refit + tuple(chain))
         nxt, nf = min(more.items(), key=lambda kv: kv[1].bic)
@@ -192,15 +303,24 @@ def _verdict(problem, base, ranked, names, workers, progress, refit=()):
             break
         chain.append(nxt)
         remaining.remove(nxt)
+        steps.append((nxt, cur, nf))
         cur = nf
-        complete = consistent(cur, problem)
+        st = residual_stats(cur, problem)
+        complete = consistent(cur, problem, st)
+    completeness = {"chain": chain, "by_channel": st}
     if not complete:
+        bad = [f"{k} {v['rms_over_noise']:.2f}× floor, Q {v['portmanteau']:.0f}/"
+               f"{v['portmanteau_bound']:.0f}" for k, v in st.items() if not v["consistent"]]
         failures.append(f"partly explained by {best_name}; something outside the library "
-                        f"remains (residual {cur.rms:.2f}× noise after "
-                        f"{' + '.join(chain)})")
+                        f"remains (after {' + '.join(chain)}: {'; '.join(bad)})")
+    else:
+        failures += _chain_failures(problem, base, best, steps)
     if failures:
         return {"missing_effect": best_name, "confidence": "ambiguous",
-                "reason": "; ".join(failures), "greedy_chain": chain}
+                "reason": "; ".join(failures), "greedy_chain": chain,
+                "completeness": completeness}
     return {"missing_effect": best_name, "confidence": "high",
-            "reason": f"ΔBIC {d_best:.1f}; residual consistent with noise after "
-                      f"{' + '.join(chain)} ({cur.rms:.2f}× noise)", "greedy_chain": chain}
+            "reason": f"ΔBIC {d_best:.1f}; residual consistent with the noise floor on every "
+                      f"channel after {' + '.join(chain)} (" + ", ".join(
+                          f"{k} {v['rms_over_noise']:.2f}×" for k, v in st.items()) + ")",
+            "greedy_chain": chain, "completeness": completeness}

@@ -1,8 +1,9 @@
 """Fitting model parameters to measured head channels (bounded least squares with restarts).
 
 The residual is every scored channel (head_fz, head_fx, head_rate when a gyro is present)
-over the fit window, each divided by its own measurement noise σ (from the quiet pre-impact
-segment), so channels in different units weigh by their information. Parameters move in
+over the fit window, each divided by its residual noise floor σ (the residual of the config in
+the quiet pre-impact segment, SPEC §8.1; see `noise_floors`), so channels in different units
+weigh by their information. Parameters move in
 [0, 1]-normalised coordinates inside the physiological bounds of SPEC §4.2.
 """
 
@@ -16,7 +17,8 @@ from scipy.optimize import least_squares
 from ..errors import UserError
 from ..model import ModelSpec, build, simulate
 from ..model.effects import REGISTRY
-from .channels import channels, noise_sigma
+from .channels import (channels, floor_of, noise_sigma, quiet_samples, quiet_segment,
+                       residual_floor)
 
 FIT_CHANNELS = ("head_fz", "head_fx", "head_rate")
 WINDOW = (-0.02, 0.30)          # s around the time reference scored by the fit
@@ -32,7 +34,10 @@ class Problem:
     chans: list                   # (name, t, measured, sigma, idx-into-t) per channel
     t_ref: float
     n: int = 0
-    noise: dict = field(default_factory=dict)
+    noise: dict = field(default_factory=dict)      # measured-channel noise σ (SI)
+    floors: dict = field(default_factory=dict)     # name -> NoiseFloor: the σ that whitens
+    drive_noise: tuple = (0.0, 0.0, 0.0)           # drive sensor σ per axis (SI, quiet segment)
+    quiet: "Problem | None" = None                 # the quiet segment, unwhitened (σ = 1)
     baseline_rss: float = float("inf")     # set by the diagnosis for the current base model
 
     def residual(self, spec: ModelSpec) -> np.ndarray:
@@ -52,24 +57,74 @@ class Problem:
         here (the same model code, RK4 at twice the step), the final refinement on self."""
         chans = [(n, tm[::every], m[::every], s) for n, tm, m, s in self.chans]
         return Problem(self.t[::every], self.f[::every], chans, self.t_ref,
-                       sum(len(c[1]) for c in chans), self.noise)
+                       sum(len(c[1]) for c in chans), self.noise, self.floors,
+                       self.drive_noise)
+
+
+def noise_floors(run, chs) -> tuple:
+    """(measured σ, residual NoiseFloor) per fitted channel of ``run`` (its config's model),
+    and the drive sensor's σ per axis (about the mean, same quiet segment).
+
+    The fits whiten by the residual floor, not by the measured channel's noise: the fits
+    minimise Σ (residual/σ)², and least squares weighs channels correctly (and BIC's
+    n·ln(RSS/n) treats the whitened samples as exchangeable) only when σ is the noise the
+    residual itself carries under a correct model. With the measured σ, a slip model's head x
+    (whose residual also carries the drive's x noise) would weigh 1 + σ_drive²/σ_head² times
+    its information, and its whitened residual would never reach 1. The floor is that of the
+    config as given; candidates and greedy chains keep it, so their RSS stay comparable."""
+    t0, t1 = quiet_segment(run)
+    noise, floors = {}, {}
+    for name in FIT_CHANNELS:
+        if name in chs:
+            noise[name] = noise_sigma(chs[name], run.t_ref, run.result.t_on)
+            floors[name] = residual_floor(chs[name], t0, t1)
+    quiet = run.drive[(run.t >= t0) & (run.t <= t1)]
+    drive = tuple(float(v) for v in quiet.std(axis=0, ddof=1)) if len(quiet) > 20 else (0.0,) * 3
+    return noise, floors, drive
+
+
+def floors_for(problem: Problem, spec: ModelSpec) -> dict:
+    """The residual noise floor of every fitted channel under ``spec`` (a candidate or a
+    chain): the drive noise a model carries depends on the model (a pitch joint passes the
+    drive's x noise into the pitch rate), so "consistent with the noise" is judged against the
+    floor of the model being judged. Falls back to the config's floors."""
+    q = problem.quiet
+    if q is None:
+        return dict(problem.floors)
+    r = q.residual(spec)
+    out, i = {}, 0
+    for name, tm, _, _ in q.chans:
+        out[name] = floor_of(r[i:i + len(tm)])
+        i += len(tm)
+    return out
+
+
+def _quiet_problem(run, chs, names) -> Problem:
+    t0, t1 = quiet_segment(run)
+    chans = []
+    for name in names:
+        ch = chs[name]
+        sel = quiet_samples(ch.t, t0, t1)
+        chans.append((name, ch.t[sel], ch.measured[sel], 1.0))
+    t_end = max(c[1][-1] for c in chans) + 0.005
+    keep = run.t <= t_end
+    return Problem(run.t[keep], run.drive[keep], chans, run.t_ref,
+                   sum(len(c[1]) for c in chans))
 
 
 def make_problem(run, window=WINDOW, topic="/head/imu") -> Problem:
     chs = channels(run, topic)
     t_end = run.t_ref + window[1]
     keep = run.t <= t_end + 0.005
-    chans, noise = [], {}
-    for name in FIT_CHANNELS:
-        if name not in chs:
-            continue
+    noise, floors, drive = noise_floors(run, chs)
+    chans = []
+    for name in floors:
         ch = chs[name]
-        sigma = noise_sigma(ch, run.t_ref, run.result.t_on)
-        noise[name] = sigma
         sel = (ch.t >= run.t_ref + window[0]) & (ch.t <= t_end)
-        chans.append((name, ch.t[sel], ch.measured[sel], sigma))
+        chans.append((name, ch.t[sel], ch.measured[sel], floors[name].sigma))
     n = sum(len(c[1]) for c in chans)
-    return Problem(run.t[keep], run.drive[keep], chans, run.t_ref, n, noise)
+    return Problem(run.t[keep], run.drive[keep], chans, run.t_ref, n, noise, floors, drive,
+                   _quiet_problem(run, chs, list(floors)))
 
 
 def free_params(spec: ModelSpec, extra=()) -> list:

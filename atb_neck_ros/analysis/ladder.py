@@ -26,9 +26,25 @@ def _rms(r):
     return out
 
 
+def over_floor(steps) -> None:
+    """Add to each step ``rms_over_floor`` (per scored channel: RMS error over the fit window
+    in units of its residual noise floor, SPEC §8.1 — the quantity the fits minimise, 1 =
+    consistent with the noise) and ``combined_over_floor`` (all those channels together,
+    sample-weighted). Each step uses the floor of its own diagnosis (the last one known when
+    the ladder stopped before diagnosing it)."""
+    floors = {}
+    for st in steps:
+        floors = st.get("residual_noise") or floors
+        per = {k: st["rms"][k] / sd for k, sd in floors.items() if k in st["rms"]}
+        st["rms_over_floor"] = per
+        st["combined_over_floor"] = (float(np.sqrt(np.mean([v * v for v in per.values()])))
+                                     if per else float("nan"))
+
+
 def ladder(r0, max_steps: int = 5, progress=None, first=None):
     """Steps [{config, added, confidence, reason, rms (per channel, SI), total_rms_over_noise
-    (all scored channels, noise-whitened: what the fits minimise), noise}], baseline first.
+    (all scored channels, noise-whitened: what the fits minimise), noise, residual_noise,
+    rms_over_floor, combined_over_floor (see `over_floor`)}], baseline first.
     ``first``: a diagnosis of ``r0`` already made (the report's), reused for step 1."""
     progress = progress or (lambda m: None)
     cfg, cur = r0.cfg, r0
@@ -44,6 +60,7 @@ def ladder(r0, max_steps: int = 5, progress=None, first=None):
             steps[-1]["stop"] = str(e)
             break
         steps[-1]["noise"] = d["noise"]
+        steps[-1]["residual_noise"] = d.get("residual_noise", {})
         if len(steps) == 1:
             steps[0]["total_rms_over_noise"] = d["baseline_rms_over_noise"]
         v = d["verdict"]
@@ -57,4 +74,5 @@ def ladder(r0, max_steps: int = 5, progress=None, first=None):
         steps.append({"config": cfg, "added": v["missing_effect"],
                       "confidence": v["confidence"], "reason": v.get("reason", ""),
                       "rms": _rms(cur), "total_rms_over_noise": f.rms, "diagnosis": d})
+    over_floor(steps)
     return steps

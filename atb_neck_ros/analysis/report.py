@@ -97,19 +97,24 @@ def _plot_ranking(d):
 
 
 def _plot_ladder(steps):
+    """Each scored channel's error in units of its noise floor (what the fits minimise) and
+    the combined figure, step by step; the floor (1) is the line to reach."""
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(8, 3.5))
+    fig, ax = plt.subplots(figsize=(8, 3.8))
     labels = ["baseline"] + [f"+{s['added']}" for s in steps[1:]]
-    z = [display("head_fz", s["rms"]["head_fz"])[0] for s in steps]
-    ax.plot(range(len(z)), z, "o-", color="C3")
-    noise = steps[0].get("noise", {}).get("head_fz")
-    if noise:
-        ax.axhline(display("head_fz", noise)[0], ls="--", color="k", lw=0.8,
-                   label="head-z noise σ")
-        ax.legend()
-    ax.set_xticks(range(len(z)), labels, rotation=15)
-    ax.set_ylabel("head-z RMS error [G]")
-    ax.set_title("the error ladder")
+    x = range(len(steps))
+    names = list(steps[0].get("rms_over_floor", {}))
+    for k, name in enumerate(names):
+        ax.plot(x, [s["rms_over_floor"].get(name, np.nan) for s in steps], "o-", lw=1,
+                color=f"C{k}", label=name)
+    ax.plot(x, [s.get("combined_over_floor", np.nan) for s in steps], "s-", lw=2.5,
+            color="k", label="all channels")
+    ax.axhline(1.0, ls="--", color="k", lw=0.8, label="noise floor")
+    ax.set_yscale("log")
+    ax.legend(fontsize=8)
+    ax.set_xticks(list(x), labels, rotation=15)
+    ax.set_ylabel("RMS error / noise floor [–]")
+    ax.set_title("the error ladder (residual RMS in units of each channel's noise floor)")
     return _png(fig)
 
 
@@ -170,12 +175,18 @@ def write_report(r, out, ladder: bool = False, progress=None) -> Path:
     if ladder:
         from .ladder import ladder as run_ladder
         steps = run_ladder(r, progress=progress, first=d)
+        names = list(steps[0].get("rms_over_floor", {}))
         parts.append("<h2>Ladder</h2>" + _plot_ladder(steps) + "<table><tr><th>step</th>"
-                     "<th>added</th><th>confidence</th><th>head-z RMS [G]</th></tr>")
+                     "<th>added</th><th>confidence</th><th>head-z RMS [G]</th>"
+                     + "".join(f"<th>{n} [× floor]</th>" for n in names)
+                     + "<th>all [× floor]</th></tr>")
         for k, st in enumerate(steps):
             parts.append(f"<tr><td>{k}</td><td>{st['added'] or 'baseline'}</td>"
                          f"<td>{st['confidence'] or ''}</td>"
-                         f"<td>{st['rms']['head_fz'] / G:.4f}</td></tr>")
+                         f"<td>{st['rms']['head_fz'] / G:.4f}</td>"
+                         + "".join(f"<td>{st['rms_over_floor'].get(n, float('nan')):.2f}</td>"
+                                   for n in names)
+                         + f"<td>{st['combined_over_floor']:.2f}</td></tr>")
         parts.append("</table>")
         for k, st in enumerate(steps):
             flat = cfgmod.to_params(st["config"])

@@ -157,8 +157,9 @@ def cmd_ladder(a) -> int:
     steps = ladder(r, progress=lambda m: print(f"ladder: {m}", file=sys.stderr, flush=True))
     for k, st in enumerate(steps):
         z, u = display("head_fz", st["rms"]["head_fz"])
-        print(f"step {k}: {st['added'] or 'baseline':24s} head-z RMS {z:.4f} {u}, all "
-              f"channels {st.get('total_rms_over_noise', float('nan')):.2f}× noise"
+        per = ", ".join(f"{n} {v:.2f}" for n, v in st["rms_over_floor"].items())
+        print(f"step {k}: {st['added'] or 'baseline':24s} head-z RMS {z:.4f} {u}; × noise "
+              f"floor: {per}, all {st['combined_over_floor']:.2f}"
               + (f"  ({st['confidence']})" if st["confidence"] else ""))
     print(steps[-1].get("stop", ""))
     if a.write_config:

@@ -1,0 +1,156 @@
+"""Verdicts on bags we did not make: an independent implementation of SPEC §4 (heldout.py),
+noise on every sensor with the drive's σ varied independently of the head's (0 to 2×).
+
+- each hidden library effect -> that effect, ``high``, its fitted values near the truth;
+- no hidden effect -> ``none``;
+- weak physics outside the library (a head-IMU mount resonance with a baseline residual ~1.5-2×
+  the noise floor; a clock offset of 1-5 ms between seat and head IMUs) -> never ``high``.
+
+The grid is `ATB_HELDOUT_GRID=quick` (default: every effect once, every drive/head noise ratio
+used twice, a few minutes) or `full` (every effect at every ratio, two seeds each). Seeds are
+fixed. Only the assertions read the truths.
+"""
+
+import os
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from atb_neck_ros import config
+from atb_neck_ros.analysis.diagnosis import diagnose
+from atb_neck_ros.analysis.runs import run
+
+from . import heldout
+
+ROOT = Path(__file__).resolve().parents[2]
+L7_SLIP = ROOT / "config" / "l7_slip.yaml"
+GRID = os.environ.get("ATB_HELDOUT_GRID", "quick")
+CASES = {c[0]: c for c in heldout.CASES}
+LIBRARY = [c[0] for c in heldout.CASES if c[1]]
+
+if GRID == "full":
+    EFFECT_RUNS = [(n, ratio, seed) for n in LIBRARY for ratio in (0.0, 0.5, 1.0, 2.0)
+                   for seed in (1, 2)]
+    NONE_RUNS = [("none", ratio, seed) for ratio in (0.0, 1.0, 2.0) for seed in (1, 2)]
+    MOUNTS = [(250.0, 0.3), (300.0, 0.7), (350.0, 0.1), (300.0, 0.3)]
+    CLOCKS = [1e-3, 2e-3, 3e-3, 5e-3]
+else:   # every effect once; ratios 0, 1, 2 each used twice
+    EFFECT_RUNS = [("muscle", 2.0, 1), ("seat", 1.0, 1), ("helmet", 2.0, 1),
+                   ("qdamp", 0.0, 1), ("neck", 1.0, 1), ("head", 0.0, 1)]
+    NONE_RUNS = [("none", 2.0, 1)]
+    MOUNTS = [(250.0, 0.3), (350.0, 0.1)]
+    CLOCKS = [1e-3, 5e-3]
+OUTSIDE = [("mount", m, None) for m in MOUNTS] + [("clock", None, c) for c in CLOCKS]
+# family-wise 1 % over every parameter checked: a correct fit lands within Z_MAX σ of truth
+N_CHECKS = sum(len(CASES[n][2]) for n, _, _ in EFFECT_RUNS)
+Z_MAX = float(stats.norm.ppf(1 - 0.01 / (2 * N_CHECKS)))
+
+
+def _cfg():
+    return replace(config.load(L7_SLIP), drive_topic="/seat/imu")
+
+
+@pytest.fixture(scope="module")
+def bags(tmp_path_factory):
+    root = tmp_path_factory.mktemp("heldout")
+    made = {}
+
+    def make(key, effect, params, pulse, ratio, seed, mount=None, clock=0.0):
+        if key not in made:
+            path = root / "_".join(map(str, key)).replace(" ", "")
+            made[key] = (path, heldout.make_bag(path, effect, params, pulse,
+                                                ratio * heldout.HEAD_SIGMA, seed=seed,
+                                                mount_wz=mount, clock_offset=clock))
+        return made[key]
+    return make
+
+
+_DIAGNOSES = {}
+
+
+def _diagnose(bags, key, *args, **kw):
+    if key not in _DIAGNOSES:
+        path, truth = bags(key, *args, **kw)
+        _DIAGNOSES[key] = (diagnose(run(_cfg(), path), progress=lambda m: None), truth)
+    return _DIAGNOSES[key]
+
+
+def _z_scores(d, truth):
+    """(param, z) of the named effect's fitted values against the truth, with the sandwich σ
+    of the diagnosis. Parameters the record cannot determine are left out: with the pitch
+    joints locked a head-borne mass's offset dx, dz changes nothing (σ → ∞ there)."""
+    cand = next(c for c in d["candidates"] if c["effect"] == truth["effect"])
+    f = d["_fits"][truth["effect"]]
+    cols = {p.name: np.linalg.norm(f.jac[:, i]) for i, (n, p) in enumerate(f.free)}
+    out = []
+    for k, v in truth["params"].items():
+        if k not in cand["uncertainty"] or cols.get(k, 0.0) < 1e-9:
+            continue
+        out.append((k, (cand["params"][k] - v) / cand["uncertainty"][k]))
+    return out
+
+
+@pytest.mark.parametrize("name,ratio,seed", EFFECT_RUNS)
+def test_hidden_library_effect_is_named_high(bags, name, ratio, seed):
+    _, effect, params, pulse = CASES[name]
+    d, truth = _diagnose(bags, (name, ratio, seed), effect, params, pulse, ratio, seed)
+    v = d["verdict"]
+    assert v["missing_effect"] == truth["effect"], v
+    assert v["confidence"] == "high", v
+    assert set(d) >= {"noise", "residual_noise", "candidates", "verdict"}
+    z = _z_scores(d, truth)
+    assert z and all(abs(zi) <= Z_MAX for _, zi in z), (z, Z_MAX)
+
+
+def test_fitted_values_within_2_sigma_as_often_as_a_correct_fit_should(bags):
+    """Across the grid, |fit − truth| ≤ 2σ for at least the binomial 1 % quantile of
+    N_CHECKS draws at P(|z| ≤ 2) = 95.4 % — what honest σ give; too-small σ fail this."""
+    z = []
+    for name, ratio, seed in EFFECT_RUNS:
+        _, effect, params, pulse = CASES[name]
+        d, truth = _diagnose(bags, (name, ratio, seed), effect, params, pulse, ratio, seed)
+        if d["verdict"]["missing_effect"] == effect:
+            z += [abs(zi) for _, zi in _z_scores(d, truth)]
+    need = stats.binom.ppf(0.01, len(z), stats.norm.cdf(2) - stats.norm.cdf(-2))
+    assert len(z) >= N_CHECKS - 3 * len(EFFECT_RUNS)     # helmet dx, dz left out
+    assert sum(zi <= 2 for zi in z) >= need, sorted(z)
+
+
+@pytest.mark.parametrize("name,ratio,seed", NONE_RUNS)
+def test_no_hidden_effect_gives_none(bags, name, ratio, seed):
+    _, effect, params, pulse = CASES[name]
+    d, truth = _diagnose(bags, (name, ratio, seed), effect, params, pulse, ratio, seed)
+    assert truth["effect"] is None
+    assert d["verdict"]["confidence"] == "none", d["verdict"]
+
+
+@pytest.mark.parametrize("kind,mount,clock", OUTSIDE)
+def test_weak_physics_outside_the_library_is_never_high(bags, kind, mount, clock):
+    _, effect, params, pulse = CASES["none"]
+    d, truth = _diagnose(bags, (kind, mount, clock), effect, params, pulse, 1.0, 5,
+                         mount=mount, clock=clock or 0.0)
+    if kind == "mount":     # the case is what it says: weak, near the noise floor
+        assert 1.3 <= d["baseline_rms_over_noise"] <= 2.5, d["baseline_rms_over_noise"]
+    assert d["verdict"]["confidence"] != "high", d["verdict"]
+
+
+def test_independent_model_agrees_with_ours():
+    """The two implementations of SPEC §4 agree on clean drives (ours: fixed-step RK4 over
+    the sampled drive; heldout: adaptive RK45 on the analytic one): head z within 0.5 % of
+    its peak, x and pitch rate within 0.5 % of theirs, for a slip effect and a pitch joint."""
+    from atb_neck_ros.model import ModelSpec, build, simulate
+    t = np.arange(0.0, heldout.T_END, heldout.DT)
+    for name in ("muscle", "neck"):
+        _, effect, params, pulse = CASES[name]
+        theirs = heldout.Truth(effect, params, *pulse).head(t)
+        eff = {"slip_joint": {"k1": heldout.SLIP["k1"], "c1": heldout.SLIP["c1"]},
+               "slip_hardening": {"k2": heldout.SLIP["k2"]},
+               effect: dict(heldout.PITCH_FIXED, **params) if "pitch" in effect else params}
+        fx, fz = heldout.drive(t, *pulse)
+        ours = simulate(build(ModelSpec(eff)), t, np.c_[fx, 0 * t, fz])
+        for k, y in enumerate((ours.head_fx, ours.head_fz, ours.head_rate)):
+            scale = np.abs(theirs[:, k]).max()
+            assert np.abs(y - theirs[:, k]).max() <= 5e-3 * scale, (name, k)
