@@ -108,22 +108,28 @@ def consistent(fit_: Fit, problem, st=None) -> bool:
     return all(v["consistent"] for v in st.values())
 
 
-def uncertainty(fit_: Fit, problem, draws: int = 24, seed: int = 0) -> dict:
-    """1-σ parameter uncertainties (SI) counting the drive sensor's noise (a sandwich).
+def robust(fit_: Fit, problem, draws: int = 24, seed: int = 0) -> dict:
+    """Uncertainties and significance that count the drive sensor's noise (a sandwich).
 
-    ``Fit.uncertainty`` (s²(JᵀJ)⁻¹) assumes white residuals. Here they are not: the drive's
-    noise passes through the model into every predicted channel, low-passed by its modes, so
-    it is correlated in time and along the Jacobian's columns — on held-out bags with a noisy
-    seat IMU the white-residual σ came out 2–3× too small. With e the whitened residual noise,
-    cov = (JᵀJ)⁻¹ E[Jᵀe eᵀJ] (JᵀJ)⁻¹, and e = the head sensors' white noise (variance
+    ``Fit.uncertainty`` (s²(JᵀJ)⁻¹) and the BIC's n·ln(RSS/n) assume white residuals. Here
+    they are not: the drive's noise passes through the model into the predicted channels,
+    low-passed by its modes, so it is correlated in time and along the Jacobian's columns — on
+    held-out bags with a noisy seat IMU the white-residual σ came out 2–3× too small, and a
+    c2 of 4 ± 3 N·s²/m² (nothing) scored ΔBIC −39. With e the whitened residual noise,
+    cov = A B A with A = (JᵀJ)⁻¹, B = E[Jᵀe eᵀJ]; e = the head sensors' white noise (variance
     (σ_measured/σ_floor)² per channel) + the drive noise through the fitted model, the latter
     by Monte Carlo: ``draws`` white drive-noise records of the quiet segment's σ per axis,
     each response = residual(drive + noise) − residual(drive) (linearised about the fit).
-    The result is never below the white-residual σ (which also carries any misfit)."""
+
+    Returns ``uncertainty`` (1-σ, SI; never below the white-residual σ, which also carries any
+    misfit) and ``lr_scale`` c = tr(BA)/rank ≥ 1, the mean eigenvalue of the sandwich over
+    the white covariance (unit variance in floors): the likelihood-ratio statistic of the fit,
+    under this noise, is c times what white noise would give (Rotnitzky & Jewell 1990, Biometrika 77:485), so the
+    ΔBIC's likelihood part is divided by c (`adjusted_dbic`)."""
     plain = fit_.uncertainty()
     J = fit_.jac
     if J is None or fit_.n <= fit_.k or J.shape[0] != problem.n:
-        return plain
+        return {"uncertainty": plain, "lr_scale": 1.0}
     w = np.concatenate([np.full(len(tm), (problem.noise.get(nm, s) / s) ** 2)
                         for nm, tm, _, s in problem.chans])
     B = J.T @ (w[:, None] * J)
@@ -140,9 +146,16 @@ def uncertainty(fit_: Fit, problem, draws: int = 24, seed: int = 0) -> dict:
     out = {}
     for i, (name, p) in enumerate(fit_.free):
         key = f"{name}.{p.name}"
-        s = float(np.sqrt(max(cov[i, i], 0.0)) * (p.upper - p.lower))
-        out[key] = max(s, plain.get(key, 0.0))
-    return out
+        sig = float(np.sqrt(max(cov[i, i], 0.0)) * (p.upper - p.lower))
+        out[key] = max(sig, plain.get(key, 0.0))
+    rank = max(int(np.linalg.matrix_rank(J)), 1)
+    return {"uncertainty": out, "lr_scale": max(float(np.trace(B @ A)) / rank, 1.0)}
+
+
+def adjusted_dbic(d_bic: float, k: int, n: int, lr_scale: float) -> float:
+    """ΔBIC = −LR + k·ln n with the likelihood ratio LR divided by its noise scale c
+    (`robust`). The SPEC's −10 then means what it says under the record's actual noise."""
+    return (d_bic - k * np.log(n)) / lr_scale + k * np.log(n)
 
 
 def _chain_failures(problem, base, best, steps) -> list:
@@ -242,23 +255,33 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     base = Fit(spec, [], np.zeros(0), rss_given, problem.n, None, True, "baseline as given")
     progress(f"fitting {len(names)} candidates: {', '.join(names)}")
     fits = _fit_all(problem, base.spec, names, workers, progress, refit)
+    # significance under the record's noise (`robust`): only a candidate significant under
+    # white noise can be significant at all (the adjustment only shrinks the evidence)
+    rob, dbic = {}, {}
+    for name, f in fits.items():
+        d = f.bic - base.bic
+        rob[name] = robust(f, problem) if d <= SIGNIFICANT else \
+            {"uncertainty": f.uncertainty(), "lr_scale": 1.0}
+        dbic[name] = adjusted_dbic(d, f.k, f.n, rob[name]["lr_scale"])
+    # ranked by the fit itself (one noise model for all); c only scales the evidence
     ranked = sorted(fits.items(), key=lambda kv: kv[1].bic)
     cands = []
     for name, f in ranked:
         cands.append({
             "effect": name,
             "params": {k: float(v) for k, v in f.spec.effects[name].items()},
-            "uncertainty": {k.split(".", 1)[1]: v for k, v in (
-                uncertainty(f, problem) if f.bic - base.bic <= SIGNIFICANT
-                else f.uncertainty()).items() if k.startswith(name + ".")},
+            "uncertainty": {k.split(".", 1)[1]: v for k, v in rob[name]["uncertainty"].items()
+                            if k.startswith(name + ".")},
             "explained_fraction": float(1.0 - f.rss / base.rss),
-            "delta_bic": float(f.bic - base.bic),
+            "delta_bic": float(dbic[name]),
+            "delta_bic_white": float(f.bic - base.bic),
+            "lr_scale": rob[name]["lr_scale"],
             "on_bound": f.on_bound({name}),
             "residual_rms_over_noise": f.rms,
             "residual_by_channel": residual_stats(f, problem),
             "converged": f.success,
         })
-    verdict = _verdict(problem, base, ranked, names, workers, progress, tuple(refit))
+    verdict = _verdict(problem, base, ranked, rob, workers, progress, tuple(refit))
     return {
         "noise": {k: float(v) for k, v in problem.noise.items()},
         "residual_noise": {k: fl.sigma for k, fl in problem.floors.items()},
@@ -272,9 +295,10 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     }
 
 
-def _verdict(problem, base, ranked, names, workers, progress, refit=()):
+def _verdict(problem, base, ranked, rob, workers, progress, refit=()):
     best_name, best = ranked[0]
-    d_best = best.bic - base.bic
+    c_best = rob[best_name]["lr_scale"]
+    d_best = adjusted_dbic(best.bic - base.bic, best.k, best.n, c_best)
     if d_best > SIGNIFICANT:
         why = ("no candidate is significant (best " f"{best_name}: ΔBIC {d_best:.1f} > "
                f"{SIGNIFICANT:g})")
@@ -282,9 +306,15 @@ def _verdict(problem, base, ranked, names, workers, progress, refit=()):
             why += "; the model already fits to the noise"
         return {"missing_effect": None, "confidence": "none", "reason": why}
     failures = []
-    if len(ranked) > 1 and ranked[1][1].bic - best.bic < SEPARATED:
-        failures.append(f"not separated from {ranked[1][0]} (ΔBIC gap "
-                        f"{ranked[1][1].bic - best.bic:.1f} < {SEPARATED:g})")
+    if len(ranked) > 1:
+        second, f2 = ranked[1]
+        ln_n = np.log(best.n)
+        # the likelihood part of the gap, scaled by the larger of the two noise scales
+        c = max(c_best, rob[second]["lr_scale"])
+        gap = ((f2.bic - f2.k * ln_n) - (best.bic - best.k * ln_n)) / c + (f2.k - best.k) * ln_n
+        if gap < SEPARATED:
+            failures.append(f"not separated from {second} (ΔBIC gap {gap:.1f} < "
+                            f"{SEPARATED:g})")
     bound = best.on_bound({best_name})
     if bound:
         failures.append(f"fitted on a bound: {', '.join(bound)}")
@@ -299,7 +329,9 @@ def _verdict(problem, base, ranked, names, workers, progress, refit=()):
         progress(f"completeness: searching greedily after {' + '.join(chain)}")
         more = _fit_all(problem, cur.spec, remaining, workers, progress, refit + tuple(chain))
         nxt, nf = min(more.items(), key=lambda kv: kv[1].bic)
-        if nf.bic - cur.bic > SIGNIFICANT:
+        d = nf.bic - cur.bic
+        if d > SIGNIFICANT or adjusted_dbic(d, nf.k - cur.k, nf.n, robust(
+                nf, problem)["lr_scale"]) > SIGNIFICANT:
             break
         chain.append(nxt)
         remaining.remove(nxt)
