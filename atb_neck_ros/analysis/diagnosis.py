@@ -6,9 +6,10 @@ being taken as known (bounded least squares from the effect's typical values, wi
 quasi-random restarts). Re-estimating the config's parameters too would hide real effects:
 with the pitch joints locked, an added head mass is exactly a change of k1/M, c1/M, k2/M.
 (`atb-neck fit` re-estimates existing parameters when that is what the user wants.)
-Scores: ΔBIC against the baseline (n·ln RSS/n + k·ln n on the noise-whitened residuals, the
-baseline counted with k = 0), the explained fraction of the baseline residual, parameters
-with 1-σ uncertainty, parameters on a bound.
+Scores: ΔBIC against the baseline (n·ln RSS/n + k·ln n on the residuals whitened by the
+residual noise floor, the baseline counted with k = 0; its likelihood part scaled by the
+record's noise, `robust`), the explained fraction of the baseline residual, parameters with
+1-σ uncertainty (sandwich), parameters on a bound. Candidates are ranked by the fit (BIC).
 
 Verdict (SPEC §6): ``high`` needs ΔBIC ≤ −10, ≥ 10 better than the runner-up, no fitted
 parameter of the effect on a bound, completeness (`consistent`: the residual, channel by
