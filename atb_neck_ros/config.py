@@ -11,6 +11,7 @@ File shape (the node's own ``--params-file`` format; nested keys or dotted keys 
 
 Keys: ``drive_topic``, ``measured_topic``, ``onset_threshold`` (m/s²), ``integration.max_step``
 (s), ``max_gap`` (s, node: reset after a longer drive gap), ``injury.tolerance_set``,
+``plugins`` (effect plugins: file paths relative to this file, or module names; SPEC §8.3),
 ``injury.warn_fraction``, ``segments.<neck_mass|neck_inertia|head_mass|head_inertia>`` (kg,
 kg·m²), and per effect ``effects.<name>.enabled`` plus its parameters. Parameters of an enabled
 effect that the file leaves out take the effect's typical value.
@@ -19,6 +20,7 @@ effect that the file leaves out take the effect's typical value.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -26,7 +28,7 @@ import yaml
 
 from .errors import UserError
 from .model import ModelSpec, check_spec
-from .model.effects import REGISTRY
+from .model.effects import REGISTRY, plugins as plugin_loader
 from .model.model import MAX_STEP, ONSET_THRESHOLD
 from .model.segments import L7
 
@@ -54,6 +56,7 @@ class Config:
     warn_fraction: float = 0.2
     disabled: dict = field(default_factory=dict)     # effect -> params kept while disabled
     source: str = "defaults"
+    plugins: tuple = ()          # plugin sources the file names (absolute paths or modules)
 
     def with_spec(self, spec: ModelSpec) -> "Config":
         disabled = {k: v for k, v in self.disabled.items() if k not in spec.effects}
@@ -83,8 +86,11 @@ def from_params(flat: dict, source: str = "parameters") -> Config:
     scalars = {k: d for k, (d, _) in SCALARS.items()}
     strings = dict(STRINGS)
     per_effect: dict = {}
+    plugin_refs = ()
     for key, v in flat.items():
-        if key in SCALARS:
+        if key == "plugins":
+            plugin_refs = plugin_list(v)
+        elif key in SCALARS:
             scalars[key] = _number(key, v, SCALARS[key][1])
         elif key in STRINGS:
             if not isinstance(v, str) or not v:
@@ -123,7 +129,15 @@ def from_params(flat: dict, source: str = "parameters") -> Config:
         raise UserError(f"max_gap: {scalars['max_gap']!r} s must be positive")
     return Config(spec, strings["drive_topic"], strings["measured_topic"], scalars["max_gap"],
                   strings["injury.tolerance_set"], scalars["injury.warn_fraction"], disabled,
-                  source)
+                  source, plugin_refs)
+
+
+def plugin_list(v) -> tuple:
+    if isinstance(v, str):
+        v = [v]
+    if not isinstance(v, (list, tuple)) or not all(isinstance(x, str) and x for x in v):
+        raise UserError(f"plugins: {v!r} must be a list of file paths or module names")
+    return tuple(v)
 
 
 def load(path) -> Config:
@@ -141,8 +155,17 @@ def load(path) -> Config:
     if node not in (NODE_NAME, "/**") or not isinstance(body, dict) or \
             not isinstance(body.get("ros__parameters"), dict):
         raise UserError(f"{path}: expected '{NODE_NAME}: ros__parameters: ...'")
+    params = body["ros__parameters"]
+    if "plugins" in params:
+        try:
+            refs = plugin_list(params["plugins"])
+        except UserError as e:
+            raise UserError(f"{path}: {e}") from None
+        # effect plugins first: the effects.<plugin>.* keys below need them (SPEC §8.3)
+        params = {**params, "plugins": [plugin_loader.resolve(r, path.parent) for r in refs]}
+        plugin_loader.load_all(params["plugins"])
     try:
-        return from_params(flatten(body["ros__parameters"]), str(path))
+        return from_params(flatten(params), str(path))
     except UserError as e:
         raise UserError(f"{path}: {e}") from None
 
@@ -156,6 +179,8 @@ def to_params(cfg: Config) -> dict:
             "injury.warn_fraction": cfg.warn_fraction}
     for k in SEGMENT_KEYS:
         flat[f"segments.{k}"] = getattr(s.segments, k)
+    if cfg.plugins:
+        flat["plugins"] = list(cfg.plugins)
     for name, eff in REGISTRY.items():
         on = name in s.effects
         params = s.effects.get(name) or cfg.disabled.get(name) or eff.typical()
@@ -178,11 +203,32 @@ def dump(cfg: Config, path, header: str = "") -> None:
     body = {"drive_topic": cfg.drive_topic, "measured_topic": cfg.measured_topic,
             "onset_threshold": float(s.onset_threshold),
             "integration": {"max_step": float(s.max_step)}, "effects": effects}
+    refs = plugin_refs(cfg, Path(path).resolve().parent)
+    if refs:
+        body = {"plugins": refs, **body}
     if s.segments != L7:
         body["segments"] = {k: float(getattr(s.segments, k)) for k in SEGMENT_KEYS}
     text = yaml.safe_dump({NODE_NAME: {"ros__parameters": body}}, sort_keys=False)
     lines = "".join(f"# {ln}\n" if ln else "#\n" for ln in header.splitlines())
     Path(path).write_text(lines + text)
+
+
+def plugin_refs(cfg: Config, where: Path) -> list:
+    """The ``plugins`` a written config needs: the file's own plus those of the plugin effects
+    it names (from --plugin), file paths relative to ``where`` (the output's directory);
+    entry-point plugins load by themselves."""
+    named = list(cfg.spec.effects) + list(cfg.disabled)
+    sources = list(cfg.plugins) + [plugin_loader.source_of(n) for n in named
+                                   if plugin_loader.source_of(n)]
+    eps = plugin_loader.entry_point_modules()
+    out = []
+    for src in sources:
+        if src in eps:
+            continue
+        ref = os.path.relpath(src, where) if plugin_loader.is_path(src) else src
+        if ref not in out:
+            out.append(ref)
+    return out
 
 
 DEFAULT_CONFIG = "l7_fitted.yaml"

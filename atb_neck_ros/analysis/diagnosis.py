@@ -29,6 +29,7 @@ import numpy as np
 from ..errors import UserError
 from ..model.effects import REGISTRY
 from .fitting import Fit, _z, fit, make_problem
+from .signature import residual_signature
 
 SIGNIFICANT = -10.0
 CONSISTENT_RMS = 1.3
@@ -149,12 +150,18 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
             "converged": f.success,
         })
     verdict = _verdict(problem, base, ranked, names, workers, progress, tuple(refit))
+    # what the residual left after the best chain looks like (SPEC §8.2)
+    end = verdict.pop("_chain_fit", base)
+    progress("residual signature")
+    signature = residual_signature(problem, end.spec, consistent(end, problem), CONSISTENT_RMS,
+                                   WHITE_LAG1)
     return {
         "noise": {k: float(v) for k, v in problem.noise.items()},
         "baseline_rms_over_noise": float(np.sqrt(rss_given / problem.n)),
         "baseline_residual": residual_stats(base, problem),
         "candidates": cands,
         "verdict": verdict,
+        "residual_signature": signature,
         "_fits": {"baseline": base, **{n: f for n, f in ranked}},
         "_problem": problem,
     }
@@ -200,7 +207,8 @@ def _verdict(problem, base, ranked, names, workers, progress, refit=()):
                         f"{' + '.join(chain)})")
     if failures:
         return {"missing_effect": best_name, "confidence": "ambiguous",
-                "reason": "; ".join(failures), "greedy_chain": chain}
+                "reason": "; ".join(failures), "greedy_chain": chain, "_chain_fit": cur}
     return {"missing_effect": best_name, "confidence": "high",
             "reason": f"ΔBIC {d_best:.1f}; residual consistent with noise after "
-                      f"{' + '.join(chain)} ({cur.rms:.2f}× noise)", "greedy_chain": chain}
+                      f"{' + '.join(chain)} ({cur.rms:.2f}× noise)", "greedy_chain": chain,
+            "_chain_fit": cur}

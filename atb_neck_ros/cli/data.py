@@ -7,7 +7,8 @@ def cmd_make_bags(a) -> int:
     from ..synth.bags import make_all
     root = Path(a.root)
     path = make_all(root, calibrate=a.calibrate)
-    print(f"wrote {path} and {root / 'test' / 'data' / 'hidden'}")
+    print(f"wrote {path}, {root / 'test' / 'data' / 'hidden'} and "
+          f"{root / 'test' / 'data' / 'hidden_mount'}")
     return 0
 
 

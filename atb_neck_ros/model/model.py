@@ -1,7 +1,7 @@
 """Model assembly: a set of enabled effects + segments -> a :class:`Model` the integrator steps.
 
 The builder reads only the effects' hooks (``frees``, ``force``, ``drive_filter``,
-``segments``); it knows nothing about any particular effect.
+``segments``, ``measurement``); it knows nothing about any particular effect.
 """
 
 from __future__ import annotations
@@ -46,6 +46,7 @@ class Model:
     free: tuple
     terms: tuple                  # per coordinate: tuple of term(x, x_rate, t, t_on)
     drive_filter: Optional[DriveFilter]
+    measurements: tuple = ()      # sensor-side effects (SPEC §8.4), applied after the body
 
 
 def check_spec(spec: ModelSpec) -> None:
@@ -83,7 +84,7 @@ def build(spec: ModelSpec) -> Model:
     """Assemble the model the integrator steps (SPEC §4.2 hooks), after :func:`check_spec`."""
     check_spec(spec)
     seg = spec.segments
-    free, terms, dfilter = set(), ([], [], []), None
+    free, terms, dfilter, sensors = set(), ([], [], []), None, []
     for name in REGISTRY:                       # registry order: deterministic assembly
         if name not in spec.effects:
             continue
@@ -97,4 +98,7 @@ def build(spec: ModelSpec) -> Model:
             terms[i].append(term)
         if eff.drive_filter is not None:
             dfilter = eff.drive_filter(p)
-    return Model(spec, seg, tuple(sorted(free)), tuple(tuple(t) for t in terms), dfilter)
+        if eff.measurement is not None:
+            sensors.append(eff.measurement(p))
+    return Model(spec, seg, tuple(sorted(free)), tuple(tuple(t) for t in terms), dfilter,
+                 tuple(sensors))

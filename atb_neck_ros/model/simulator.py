@@ -12,7 +12,9 @@
   discontinuous, so no adaptive stepping).
 
 :class:`Simulator` is the streaming API (``reset``, then ``step`` once per drive sample, what the
-node calls); :func:`simulate` is the batch API, a loop over the same ``step``.
+node calls); :func:`simulate` is the batch API, a loop over the same body step. Measurement
+effects (SPEC §8.4, ``model.measurement``) act after the body: per step in ``step``, and in
+:func:`simulate` as one pass of the same per-step chain over the body's rows.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from scipy.optimize import root
 from ..errors import UserError
 from .chain import chain_terms, rotate, solve_free, to_body
 from .effects.active_muscle import activation
+from . import measurement
 from .model import Model
 
 M_TOTAL_HINT = 7.0   # kg, mobility scale of the slip in the equilibrium relaxation
@@ -229,6 +232,7 @@ class Simulator:
         else:
             self._rate = rate
         self._expand = lambda x: expand(x + pad)
+        self._sensors = measurement.SensorChain(model.measurements, FIELD)
         self.reset()
 
     # -- streaming API --------------------------------------------------------------------
@@ -237,13 +241,20 @@ class Simulator:
         self._x = None
         self._t = self._fx = self._fz = self._mag = None
         self.t_on = None
+        self._sensors.reset()
 
     def step(self, t: float, fx: float, fy: float, fz: float) -> tuple:
         """Advance to drive sample (t s, specific force (fx, fy, fz) m/s², seat frame).
 
-        Returns one output row in the order of ``OUTPUT_FIELDS``. The first sample after a
-        reset initialises at static equilibrium and returns the state there.
+        Returns one output row in the order of ``OUTPUT_FIELDS``, the head-IMU channels as the
+        sensor reads them (measurement effects applied). The first sample after a reset
+        initialises at static equilibrium and returns the state there.
         """
+        row = self.body_step(t, fx, fy, fz)
+        return self._sensors.step(row) if self._sensors else row
+
+    def body_step(self, t: float, fx: float, fy: float, fz: float) -> tuple:
+        """:meth:`step` without the measurement effects: the body's own motion."""
         mag = math.sqrt(fx * fx + fy * fy + fz * fz)
         thr = self.model.spec.onset_threshold
         if self._x is None:
@@ -351,7 +362,8 @@ class Result:
 def simulate(model: Model, t: np.ndarray, f: np.ndarray) -> Result:
     """Batch API: run ``model`` over drive stamps ``t`` (s) and specific force ``f`` (N×3, m/s²).
 
-    A loop over :meth:`Simulator.step`, so batch and node results are the same numbers.
+    A loop over :meth:`Simulator.body_step`, then the measurement effects' per-step chain over
+    the rows, so batch and node results are the same numbers.
     """
     sim = Simulator(model)
     t = np.asarray(t, float)
@@ -359,7 +371,10 @@ def simulate(model: Model, t: np.ndarray, f: np.ndarray) -> Result:
     if len(t) == 0:
         raise UserError("the drive has no samples")
     out = np.empty((len(t), len(OUTPUT_FIELDS)))
-    step = sim.step
+    step = sim.body_step
     for k, (tk, (fx, fy, fz)) in enumerate(zip(t.tolist(), f.tolist())):
         out[k] = step(tk, fx, fy, fz)
+    # what the sensors read of the body (SPEC §8.4): after the body simulation, kept apart
+    if model.measurements:
+        measurement.apply(model.measurements, FIELD, out)
     return Result(out, sim.t_on)

@@ -5,7 +5,9 @@ and reliable publishers match, switched to reliable when every drive publisher o
 predicted/neck/joint_states, predicted/neck/load, predicted/injury/margin (and
 predicted/head/residual when measurements arrive), RELIABLE depth 1000, each stamped with the
 drive sample's stamp; /diagnostics at 5 Hz. Physics, injury and error figures all come from
-the pure-Python core. Executor: SingleThreadedExecutor (EventsExecutor measured here did not
+the pure-Python core. Effect plugins (SPEC §8.3) come from the params file's ``plugins`` key
+(paths relative to that file), ``--plugin PATH`` before ``--ros-args``, and the entry points;
+their ``effects.<name>.*`` parameters are declared like the built-in ones. Executor: SingleThreadedExecutor (EventsExecutor measured here did not
 stop on SIGINT).
 """
 
@@ -34,6 +36,7 @@ from ..errors import UserError
 from ..injury import DRIFilter, margins, tolerance_set
 from ..messages import predicted_fields
 from ..model import build
+from ..model.effects import plugins as plugin_loader
 from ..model.simulator import FIELD, Simulator
 from . import conversions as conv
 
@@ -45,11 +48,17 @@ LIMIT = 1e6          # |specific force| above this (m/s², ~1e5 G) is not a meas
 
 
 class HeadNeckNode(Node):
-    def __init__(self):
+    def __init__(self, plugins=(), params_dir=None):
         super().__init__(cfgmod.NODE_NAME)
+        overrides = getattr(self, "_parameter_overrides", {}) or {}
+        # plugin effects before any parameter is declared: their effects.<name>.* need them
+        plugin_loader.load_entry_points()
+        plugin_loader.load_all(plugins)
+        if "plugins" in overrides:
+            refs = cfgmod.plugin_list(overrides["plugins"].value)
+            plugin_loader.load_all([plugin_loader.resolve(r, params_dir) for r in refs])
         # A params file that says anything about the effects defines the model: effects it
         # does not enable are absent (not inherited from the default, l7_fitted.yaml).
-        overrides = getattr(self, "_parameter_overrides", {}) or {}
         given = any(str(k).startswith("effects.") for k in overrides)
         defaults = cfgmod.to_params(cfgmod.config_for_overrides(given))
         for key, value in defaults.items():
@@ -256,11 +265,29 @@ class HeadNeckNode(Node):
         self.pub_diag.publish(arr)
 
 
+def _own_args(args):
+    """(--plugin values, directory of the last --params-file) from the command line."""
+    from rclpy.utilities import remove_ros_args
+    argv = list(sys.argv if args is None else args)
+    plugins = []
+    rest = remove_ros_args(argv)[1:]
+    while rest:
+        a = rest.pop(0)
+        if a == "--plugin" and rest:
+            plugins.append(rest.pop(0))
+        elif a.startswith("--plugin="):
+            plugins.append(a.split("=", 1)[1])
+    files = [argv[i + 1] for i, a in enumerate(argv[:-1]) if a == "--params-file"]
+    from pathlib import Path
+    return plugins, (str(Path(files[-1]).resolve().parent) if files else None)
+
+
 def main(args=None):
     rclpy.init(args=args)
     node = None
     try:
-        node = HeadNeckNode()
+        plugins, params_dir = _own_args(args)
+        node = HeadNeckNode(plugins, params_dir)
         # start-up objects (rclpy, numpy, scipy) out of the collector's way: full collections
         # over them stalled the data path by ~50 ms (p99 latency at 1 kHz)
         gc.collect()

@@ -58,8 +58,10 @@ def replay(bag_path, cfg_path, out, rate=1.0, domain_id=None, log=print):
     procs = []
     try:
         log(f"replay: domain {env['ROS_DOMAIN_ID']}, starting head_neck_node ({cfg_path})")
-        node = start([py, "-m", "atb_neck_ros.ros.node", "--ros-args", "--params-file",
-                      str(cfg_path)], env, logs / "node.log")
+        from ..model.effects.plugins import SOURCES     # --plugin ones reach the node too
+        node = start([py, "-m", "atb_neck_ros.ros.node",
+                      *[f"--plugin={src}" for src in SOURCES.values()], "--ros-args",
+                      "--params-file", str(cfg_path)], env, logs / "node.log")
         procs.append(node)
         rec = start([py, "-m", "atb_neck_ros.cli", "record", "-o", str(out), *topics], env,
                     logs / "record.log")

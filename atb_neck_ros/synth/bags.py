@@ -14,7 +14,8 @@ import numpy as np
 import yaml
 
 from .. import bagio
-from ..model import G, ModelSpec, build, simulate
+from ..model import FIELD, G, ModelSpec, build, simulate
+from ..model.measurement import apply as apply_measurement, base_excited, linear_measurement
 from . import l7
 from .pulses import bump, drop_pulse
 
@@ -124,6 +125,47 @@ def make_hidden(out_dir, seed=11):
         + yaml.safe_dump(manifest, sort_keys=False))
 
 
+# Hidden sensor-mount bags: l7_slip, and the head IMU on a resonant base-excited mount (SPEC
+# §8.4) — an effect outside the built-in library (the example plugin sensor_mount).
+MOUNTS = [
+    # name, mount (frequency Hz, damping ratio), pulse (peak G, rise s, fall s, jerk, hold s)
+    ("hidden_mount_40", (40.0, 0.15), (10.0, 0.05, 0.10, 0.3, 0.0)),
+    ("hidden_mount_25", (25.0, 0.30), (9.0, 0.06, 0.12, 0.2, 0.01)),
+    ("hidden_mount_60", (60.0, 0.10), (11.0, 0.045, 0.10, 0.4, 0.0)),
+]
+
+
+def make_mounts(out_dir, seed=13):
+    """Sensor-mount bags + their test-only truth manifest (read only by test assertions)."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    manifest = {}
+    rng = np.random.default_rng(seed)
+    for name, (f_hz, zeta), (peak, rise, fall, jerk, hold) in MOUNTS:
+        t = np.arange(0.0, l7.T_END, l7.DT)
+        fz = drop_pulse(t, l7.T_IMPACT, peak, rise, fall, l7.SEATED, jerk=jerk, hold=hold)
+        f = np.c_[np.zeros_like(t), np.zeros_like(t), fz]
+        r = simulate(build(ModelSpec({k: dict(v) for k, v in l7.SLIP_III.items()})), t, f)
+        omega = 2.0 * np.pi * f_hz
+        mount = linear_measurement(*base_excited(omega, zeta), ("head_fx", "head_fz"))
+        data = apply_measurement([mount], FIELD, r.data.copy())
+        head_lin = np.c_[data[:, FIELD["head_fx"]], np.zeros_like(t), data[:, FIELD["head_fz"]]]
+        head_ang = np.c_[np.zeros_like(t), r.head_rate, np.zeros_like(t)]
+        path = out_dir / name
+        if path.exists():
+            shutil.rmtree(path)
+        custom = {"test_time_zero_ns": str(int(round(l7.T_IMPACT * 1e9))),
+                  "provenance": "synthetic test record (hidden effect, see the test manifest)"}
+        _write(path, rng, t, f, None, head_lin, head_ang, custom)
+        manifest[name] = {"effect": "sensor_mount",
+                          "params": {"omega": float(omega), "zeta": zeta},
+                          "frequency_hz": f_hz, "peak_G": peak,
+                          "pulse": {"rise_s": rise, "fall_s": fall, "jerk": jerk, "hold_s": hold}}
+    (out_dir / "manifest.yaml").write_text(
+        "# TEST-ONLY truth of the sensor-mount bags. Nothing outside test/ may read this.\n"
+        + yaml.safe_dump(manifest, sort_keys=False))
+
+
 def make_all(root, calibrate=False):
     root = Path(root)
     params = None
@@ -135,4 +177,5 @@ def make_all(root, calibrate=False):
         shutil.rmtree(l7_path)
     make_l7(l7_path, params=params)
     make_hidden(root / "test" / "data" / "hidden")
+    make_mounts(root / "test" / "data" / "hidden_mount")
     return l7_path

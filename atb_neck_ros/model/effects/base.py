@@ -12,7 +12,10 @@ needs, and the hooks through which it enters the equations of motion (SPEC §4.2
 ``drive_filter``
     ``drive_filter(p) -> DriveFilter`` turning the drive specific force into the torso's;
 ``segments``
-    ``segments(p, seg) -> seg`` changing the segment mass properties.
+    ``segments(p, seg) -> seg`` changing the segment mass properties;
+``measurement``
+    ``measurement(p) -> Measurement``: an effect between the body and a sensor (SPEC §8.4),
+    mapping the predicted sensor channels (``SENSOR_CHANNELS``) to what the sensor reads.
 
 Hooks an effect does not need stay ``None``. The model builder and the diagnosis know nothing
 about any particular effect; they only read these fields.
@@ -25,6 +28,9 @@ from typing import Callable, Optional
 
 SLIP, NECK_PITCH, HEAD_PITCH = 0, 1, 2
 COORDINATE_NAMES = ("c7_t1_slip", "c7_t1_pitch", "c0_c1_pitch")
+# predicted head-IMU channels a measurement effect may map (names of the simulator's outputs):
+# specific force x, z at the head IMU point (head frame, m/s²) and head pitch rate (rad/s)
+SENSOR_CHANNELS = ("head_fx", "head_fz", "head_rate")
 
 
 @dataclass(frozen=True)
@@ -55,6 +61,20 @@ class DriveFilter:
 
 
 @dataclass(frozen=True)
+class Measurement:
+    """What a sensor reads of predicted channels, per step with its own state (SPEC §8.4).
+
+    ``init(t, y) -> state``: the sensor at rest reading ``y`` (a tuple, one value per channel)
+    at time ``t`` (s); ``step(state, t, y) -> (state, reading)``: the next sample. This per-step
+    form is the only one: the batch simulation loops it (``model.measurement``).
+    """
+
+    channels: tuple
+    init: Callable
+    step: Callable
+
+
+@dataclass(frozen=True)
 class Effect:
     """A named effect of the library (SPEC §4.2). See the module docstring for the hooks."""
 
@@ -68,6 +88,7 @@ class Effect:
     force: Optional[Callable] = None
     drive_filter: Optional[Callable] = None
     segments: Optional[Callable] = None
+    measurement: Optional[Callable] = None
 
     def param(self, name: str) -> Param:
         for p in self.params:
