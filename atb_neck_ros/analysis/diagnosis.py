@@ -154,7 +154,7 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     end = verdict.pop("_chain_fit", base)
     progress("residual signature")
     signature = residual_signature(problem, end.spec, consistent(end, problem), CONSISTENT_RMS,
-                                   WHITE_LAG1)
+                                   WHITE_LAG1, baseline=spec)
     return {
         "noise": {k: float(v) for k, v in problem.noise.items()},
         "baseline_rms_over_noise": float(np.sqrt(rss_given / problem.n)),
@@ -164,6 +164,7 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
         "residual_signature": signature,
         "_fits": {"baseline": base, **{n: f for n, f in ranked}},
         "_problem": problem,
+        "_chain_spec": end.spec,
     }
 
 

@@ -96,6 +96,52 @@ def _plot_ranking(d):
     return _png(fig)
 
 
+def _plot_signature(d):
+    """The residual left after the best chain (SPEC §8.2), per signature channel: its time
+    history beside its amplitude spectrum, with both views' frequencies marked."""
+    import matplotlib.pyplot as plt
+    from ..model import build, simulate
+    problem, sig = d["_problem"], d["residual_signature"]
+    if not sig:
+        return ""
+    res = simulate(build(d["_chain_spec"]), problem.t, problem.f)
+    t_on = res.t_on if res.t_on is not None else problem.t_ref
+    chans = {c[0]: c for c in problem.chans}
+    imgs = []
+    for e in sig:
+        name, tm, meas, _ = chans[e["channel"]]
+        resid, u = display(name, meas - np.interp(tm, problem.t, getattr(res, name)))
+        fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 3.2),
+                                      gridspec_kw={"width_ratios": [1.6, 1]})
+        t_ms = (tm - t_on) * 1e3
+        ax.plot(t_ms, resid, lw=0.8, color="C0")
+        ax.axvspan(e["t_start_ms"], e["t_end_ms"], color="C1", alpha=0.15, lw=0)
+        ax.set_xlabel("time from onset [ms]")
+        ax.set_ylabel(f"measured − predicted [{u}]")
+        ax.set_title(f"{name}: residual after the best chain (shaded: signature window)")
+        dt = float(np.median(np.diff(tm)))
+        amp = np.abs(np.fft.rfft((resid - resid.mean()) * np.hanning(len(resid))))
+        amp *= 2.0 / np.hanning(len(resid)).sum()
+        freq = np.fft.rfftfreq(len(resid), dt)
+        keep = freq <= 0.45 / dt
+        ax2.plot(freq[keep], amp[keep], color="C0", lw=1)
+        for view, ls in (("transfer", "-"), ("residual", "--")):
+            v = e["views"][view]
+            if v:
+                ax2.axvline(v["frequency_hz"], color="C3", ls=ls, lw=1,
+                            label=f"{view} view {v['frequency_hz']:.1f} Hz, ζ "
+                                  f"{v['damping_ratio']:.2f}")
+        ax2.set_xscale("log")
+        ax2.set_xlabel("frequency [Hz]")
+        ax2.set_ylabel(f"amplitude [{u}]")
+        ax2.set_title("residual spectrum (Hann)")
+        if any(e["views"].values()):
+            ax2.legend(fontsize=8)
+        imgs.append(_png(fig) + f"<p>{html.escape(e['hint'])} (hint rests on: "
+                    f"{e['hint_rests_on'] or 'neither view'})</p>")
+    return "<h3>What the unexplained residual looks like</h3>" + "".join(imgs)
+
+
 def _plot_ladder(steps):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(8, 3.5))
@@ -166,7 +212,7 @@ def write_report(r, out, ladder: bool = False, progress=None) -> Path:
     v = d["verdict"]
     parts.append(f"<h2>Diagnosis</h2><p>verdict: <b>{v['missing_effect']}</b> "
                  f"({v['confidence']}): {html.escape(v.get('reason', ''))}</p>"
-                 + _plot_ranking(d))
+                 + _plot_ranking(d) + _plot_signature(d))
     if ladder:
         from .ladder import ladder as run_ladder
         steps = run_ladder(r, progress=progress, first=d)

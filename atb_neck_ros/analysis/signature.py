@@ -50,11 +50,17 @@ CHANNEL_WORDS = {"head_fz": "head z", "head_fx": "head x", "head_rate": "head pi
 
 
 def residual_signature(problem, spec, consistent: bool, rms_limit: float,
-                       lag_limit: float) -> list:
+                       lag_limit: float, baseline=None) -> list:
     """Signature entries of the residual of ``spec`` on ``problem`` (best first), [] when
     ``consistent`` (the residual is consistent with the noise). A channel has significant
     structure when its whitened RMS exceeds ``rms_limit`` and it is not white (lag-1
-    autocorrelation above ``lag_limit``: white excess is a noise floor set too low, §8.1)."""
+    autocorrelation above ``lag_limit``: white excess is a noise floor set too low, §8.1).
+
+    ``baseline``: the config's own spec. The chain's effects may already mimic part of a
+    sensor-side filter (seat_coupling on its bound did, for a 25 Hz mount, leaving a residual no
+    filter of the chain's prediction explains), so the transfer view is also fitted from the
+    baseline's prediction, and the one explaining more of its own residual is reported, with
+    ``"from": "chain" | "baseline"``."""
     if consistent:
         return []
     try:
@@ -63,6 +69,12 @@ def residual_signature(problem, spec, consistent: bool, rms_limit: float,
         return []
     t_on = r.t_on if r.t_on is not None else problem.t_ref
     states = _states(r, problem)
+    r0 = None
+    if baseline is not None and baseline != spec:
+        try:
+            r0 = simulate(build(baseline), problem.t, problem.f)
+        except (UserError, ValueError, ZeroDivisionError, OverflowError, FloatingPointError):
+            r0 = None
     per = []
     for name, tm, meas, sigma in problem.chans:
         pred = np.interp(tm, problem.t, getattr(r, name))
@@ -76,7 +88,13 @@ def residual_signature(problem, spec, consistent: bool, rms_limit: float,
         sel = slice(lo, hi + 1)
         res = meas - pred
         resid = _damped_sine(tm[sel], res[sel])
-        transfer = _transfer(problem, r, name, tm, meas, pred)
+        transfer = _transfer(problem, r, name, tm, meas, pred, "chain")
+        if r0 is not None:
+            other = _transfer(problem, r0, name, tm, meas,
+                              np.interp(tm, problem.t, getattr(r0, name)), "baseline")
+            if other and (not transfer or
+                          other["explained_fraction"] > transfer["explained_fraction"]):
+                transfer = other
         corr = {}
         for key, series in states.items():
             x = np.interp(tm[sel], problem.t, series)
@@ -170,7 +188,7 @@ def _damped_sine(t, res):
     return _view(f, z, explained)
 
 
-def _transfer(problem, r, name, tm, meas, pred):
+def _transfer(problem, r, name, tm, meas, pred, source):
     """Transfer view: output-error fit of measured ≈ H(predicted), H the base-excited 2nd-order
     filter; None when it explains < half of the residual or is not a resonance."""
     e0 = float(np.sum((meas - pred) ** 2))
@@ -190,7 +208,7 @@ def _transfer(problem, r, name, tm, meas, pred):
     explained = 1.0 - rss / e0
     if explained < EXPLAINS or at_bound or z > RESONANT_ZETA:
         return None
-    return _view(f, z, explained)
+    return {**_view(f, z, explained), "from": source}
 
 
 def _hint(e) -> str:
@@ -212,10 +230,11 @@ def _hint(e) -> str:
         other = (f"; the residual's own damped-sine fit says {rv['frequency_hz']:.1f} Hz, "
                  f"ζ {rv['damping_ratio']:.2f} — the transfer view is the one to trust"
                  if rv else "")
+        pred = "the prediction" if tv["from"] == "chain" else "the config's own prediction"
         return (f"a {tv['frequency_hz']:.0f} Hz resonance (ζ {tv['damping_ratio']:.2f}) "
                 f"between the predicted motion and the sensor {head}: measured ≈ a "
-                f"base-excited 2nd-order filter of the prediction, explaining "
-                f"{100 * tv['explained_fraction']:.0f} % of the residual (transfer view). A "
+                f"base-excited 2nd-order filter of {pred}, explaining "
+                f"{100 * tv['explained_fraction']:.0f} % of its residual (transfer view). A "
                 f"resonance the model lacks — e.g. the sensor mount (example plugin "
                 f"sensor_mount), a filter between drive and body, or a higher mode{other}")
     if e["hint_rests_on"] == "residual":

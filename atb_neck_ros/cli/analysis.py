@@ -100,7 +100,27 @@ def cmd_diagnose(a) -> int:
             print(f"  {c_['effect']:24s} ΔBIC {c_['delta_bic']:10.1f}  explained "
                   f"{100 * c_['explained_fraction']:5.1f} %  residual "
                   f"{c_['residual_rms_over_noise']:.2f}× noise")
+        _print_signature(out["residual_signature"], v.get("greedy_chain") or [])
     return 0
+
+
+def _print_signature(sig, chain) -> None:
+    after = " + ".join(chain) or "nothing added"
+    if not sig:
+        print(f"residual signature (after {after}): none — the residual is consistent with "
+              "the noise")
+        return
+    print(f"residual signature (after {after}; times from onset):")
+
+    def view(v):
+        return "no fit" if v is None else (f"{v['frequency_hz']:.1f} Hz, ζ {v['damping_ratio']:.2f}"
+                                           f", explains {100 * v['explained_fraction']:.0f} %")
+    for e in sig:
+        print(f"  {e['channel']:9s} {e['t_start_ms']:6.1f} .. {e['t_end_ms']:6.1f} ms, "
+              f"{e['energy_fraction']:.2f} of the residual energy; transfer view (measured ≈ "
+              f"H(predicted)): {view(e['views']['transfer'])}; residual view (damped sine): "
+              f"{view(e['views']['residual'])}; hint rests on: {e['hint_rests_on'] or 'neither'}")
+        print(f"            {e['hint']}")
 
 
 def cmd_fit(a) -> int:

@@ -21,7 +21,6 @@ y'' + 2ζω(y' − x') + ω²(y − x) = 0, i.e. H(s) = (2ζωs + ω²)/(s² + 2
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import lfilter, lfilter_zi, ss2tf
 
 from .effects.base import SENSOR_CHANNELS, Measurement
 
@@ -116,6 +115,7 @@ def response(A, B, C, t, x) -> np.ndarray:
     it) as one IIR filter, for fits that evaluate many sensors. The exact step is
     sₖ₊₁ = Φ·sₖ + (Γ0 − b)·xₖ + b·xₖ₊₁ with b = Γ1/h; with s'ₖ = sₖ − b·xₖ it is the standard
     discrete state space (Φ, Φ·b + Γ0 − b, C, C·b)."""
+    from scipy.signal import lfilter, lfilter_zi, ss2tf   # here: importing it costs ~0.5 s
     A, B, C = (np.asarray(v, float) for v in (A, B, C))
     h = float(t[1] - t[0])
     phi, g0, g1 = discretise(A, B, h)
