@@ -138,3 +138,15 @@ def test_consistent_residual_has_an_empty_signature():
     cfg = _seat_cfg()
     problem = make_problem(run(cfg, HIDDEN / "hidden_none"))
     assert residual_signature(problem, cfg.spec, True, *LIMITS) == []
+
+
+def test_report_shows_the_residual_spectrum_beside_its_time_history():
+    from atb_neck_ros.analysis.report import _plot_signature
+    cfg = _seat_cfg()
+    problem = make_problem(run(cfg, MOUNTS / "hidden_mount_40"))
+    sig = residual_signature(problem, cfg.spec, False, *LIMITS)
+    html = _plot_signature({"_problem": problem, "_chain_spec": cfg.spec,
+                            "residual_signature": sig})
+    assert html.count("<img") == len(sig) >= 1 and "hint rests on: transfer" in html
+    assert _plot_signature({"_problem": problem, "_chain_spec": cfg.spec,
+                            "residual_signature": []}) == ""

@@ -156,3 +156,21 @@ def test_entry_point_plugin(tmp_path):
     (dist / "entry_points.txt").write_text("[atb_neck_ros.effects]\nbad = no_such_mod_atb\n")
     p = _cli("compare", "x", "--config", cfg, env=env)
     assert p.returncode == 2 and "entry point bad" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_plugin_measurement_effect_is_fittable(clean_registry):
+    """`fit` on a plugin's parameters: the example mount's ω, ζ from the hidden bag's head IMU."""
+    from dataclasses import replace as dc_replace
+
+    from atb_neck_ros.analysis.fitting import fit, free_params, make_problem
+    from atb_neck_ros.analysis.runs import run
+    plugins.load(str(MOUNT))
+    bag = ROOT / "test" / "data" / "hidden_mount" / "hidden_mount_25"
+    truth = yaml.safe_load((bag.parent / "manifest.yaml").read_text())[bag.name]["params"]
+    cfg = dc_replace(config.load(ROOT / "config" / "l7_slip.yaml"), drive_topic="/seat/imu")
+    spec = cfg.spec.with_effect("sensor_mount", REGISTRY["sensor_mount"].typical())
+    free = [fp for fp in free_params(spec) if fp[0] == "sensor_mount"]
+    f = fit(make_problem(run(cfg.with_spec(spec), bag)), spec, free, starts=1, probes=4)
+    got = f.spec.effects["sensor_mount"]
+    assert abs(got["omega"] - truth["omega"]) < 0.05 * truth["omega"]
+    assert abs(got["zeta"] - truth["zeta"]) < 0.05

@@ -1,0 +1,81 @@
+"""A plugin effect in the live node (SPEC §8.3, §8.4): loaded from the params file's `plugins`
+key (relative to that file), declared as effects.<name>.* with its bounds, live-togglable, and
+its measurement hook applied to predicted/head/imu: the live head-z error falls when the
+example sensor_mount is switched on at the hidden bag's mount."""
+
+import os
+
+import pytest
+import yaml
+
+from test.ros.harness import ROOT, Collector, Procs  # sets the isolated domain first
+
+rclpy = pytest.importorskip("rclpy")
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+
+BAG = ROOT / "test" / "data" / "hidden_mount" / "hidden_mount_40"
+PLUGIN = ROOT / "examples" / "effects" / "sensor_mount.py"
+
+
+@pytest.fixture
+def ros():
+    rclpy.init()
+    node = rclpy.create_node("atb_neck_plugin_test_subscriber")
+    procs = Procs()
+    yield node, procs
+    procs.stop_all()
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+def test_plugin_effect_live_in_the_node(ros, tmp_path):
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    node, procs = ros
+    truth = yaml.safe_load((BAG.parent / "manifest.yaml").read_text())[BAG.name]["params"]
+    cfg = tmp_path / "cfg" / "mount_off.yaml"
+    cfg.parent.mkdir()
+    cfg.write_text(yaml.safe_dump({"atb_neck": {"ros__parameters": {
+        "plugins": [os.path.relpath(PLUGIN, cfg.parent)],
+        "drive_topic": "/seat/imu",
+        "effects": {"slip_joint": {"enabled": True, "k1": 8756.34, "c1": 262.690},
+                    "slip_hardening": {"enabled": True, "k2": 689476.0},
+                    "sensor_mount": {"enabled": False, **truth}}}}}))
+    col = Collector(node, {"/diagnostics": DiagnosticArray})
+    nd = procs.start("-m", "atb_neck_ros.ros.node", "--ros-args", "--params-file", cfg)
+    cli = node.create_client(SetParameters, "/atb_neck/set_parameters")
+    assert cli.wait_for_service(timeout_sec=20), nd.poll() is None or nd.stdout.read()
+    procs.start("-m", "atb_neck_ros.cli", "play", BAG, "--loop", "--topics", "/seat/imu",
+                "/head/imu")
+
+    def passes():
+        out = []
+        for m in col.msgs["/diagnostics"]:
+            d = {kv.key: kv.value for kv in m.status[0].values}
+            if int(d["error_samples_previous_pass"]) > 300:
+                out.append((float(d["rms_error_head_z_previous_pass_m_s2"]),
+                            d["effects_previous_pass"]))
+        return out
+
+    def set_(name, ptype, **value):
+        p = Parameter(name=name, value=ParameterValue(type=ptype, **value))
+        fut = cli.call_async(SetParameters.Request(parameters=[p]))
+        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
+        return fut.result().results[0]
+
+    assert col.spin_until(lambda: len(passes()) >= 1, 40)
+    before = passes()[-1]
+    assert "sensor_mount" not in before[1]
+    refused = set_("effects.sensor_mount.omega", ParameterType.PARAMETER_DOUBLE,
+                   double_value=30.0)                       # below its 60 rad/s bound
+    assert not refused.successful
+    assert set_("effects.sensor_mount.enabled", ParameterType.PARAMETER_BOOL,
+                bool_value=True).successful
+    # the first pass with the mount began mid-record (the model restarts at the change): wait
+    # for a whole one
+    def with_mount():
+        return list(dict.fromkeys(p for p in passes() if "sensor_mount" in p[1]))
+    assert col.spin_until(lambda: len(with_mount()) >= 2, 60)
+    after = with_mount()[-1]
+    assert after[0] < 0.5 * before[0], (before, after)
+    assert procs.sigint(nd, 2.0) == 0
