@@ -113,8 +113,11 @@ def _print_signature(sig, chain) -> None:
     print(f"residual signature (after {after}; times from onset):")
 
     def view(v):
-        return "no fit" if v is None else (f"{v['frequency_hz']:.1f} Hz, ζ {v['damping_ratio']:.2f}"
-                                           f", explains {100 * v['explained_fraction']:.0f} %")
+        if v is None:
+            return "no fit"
+        of = {"chain": " of the chain's residual", "baseline": " of the config's residual"}
+        return (f"{v['frequency_hz']:.1f} Hz, ζ {v['damping_ratio']:.2f}, explains "
+                f"{100 * v['explained_fraction']:.0f} %{of.get(v.get('from'), '')}")
     for e in sig:
         print(f"  {e['channel']:9s} {e['t_start_ms']:6.1f} .. {e['t_end_ms']:6.1f} ms, "
               f"{e['energy_fraction']:.2f} of the residual energy; transfer view (measured ≈ "

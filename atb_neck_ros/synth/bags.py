@@ -96,30 +96,45 @@ HIDDEN = [
 ]
 
 
+def _drive(pulse):
+    """Drive stamps and seat specific force (z only) of a hidden bag's pulse."""
+    peak, rise, fall, jerk, hold = pulse
+    t = np.arange(0.0, l7.T_END, l7.DT)
+    fz = drop_pulse(t, l7.T_IMPACT, peak, rise, fall, l7.SEATED, jerk=jerk, hold=hold)
+    return t, np.c_[np.zeros_like(t), np.zeros_like(t), fz]
+
+
+def _pulse_truth(pulse):
+    peak, rise, fall, jerk, hold = pulse
+    return {"peak_G": peak, "pulse": {"rise_s": rise, "fall_s": fall, "jerk": jerk,
+                                      "hold_s": hold}}
+
+
+def _write_hidden(path, rng, t, f, head_fx, head_fz, head_rate):
+    """A hidden bag: seat and head IMUs (with sensor noise), impact time, no truth."""
+    zero = np.zeros_like(t)
+    if path.exists():
+        shutil.rmtree(path)
+    custom = {"test_time_zero_ns": str(int(round(l7.T_IMPACT * 1e9))),
+              "provenance": "synthetic test record (hidden effect, see the test manifest)"}
+    _write(path, rng, t, f, None, np.c_[head_fx, zero, head_fz], np.c_[zero, head_rate, zero],
+           custom)
+
+
 def make_hidden(out_dir, seed=11):
     """Hidden-effect bags + the test-only truth manifest (read only by test assertions)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     manifest = {}
     rng = np.random.default_rng(seed)
-    for name, effect, params, (peak, rise, fall, jerk, hold) in HIDDEN:
-        t = np.arange(0.0, l7.T_END, l7.DT)
-        fz = drop_pulse(t, l7.T_IMPACT, peak, rise, fall, l7.SEATED, jerk=jerk, hold=hold)
-        f = np.c_[np.zeros_like(t), np.zeros_like(t), fz]
+    for name, effect, params, pulse in HIDDEN:
+        t, f = _drive(pulse)
         eff = {k: dict(v) for k, v in l7.SLIP_III.items()}
         if effect:
             eff[effect] = dict(params)
         r = simulate(build(ModelSpec(eff)), t, f)
-        head_lin = np.c_[r.head_fx, np.zeros_like(t), r.head_fz]
-        head_ang = np.c_[np.zeros_like(t), r.head_rate, np.zeros_like(t)]
-        path = out_dir / name
-        if path.exists():
-            shutil.rmtree(path)
-        custom = {"test_time_zero_ns": str(int(round(l7.T_IMPACT * 1e9))),
-                  "provenance": "synthetic test record (hidden effect, see the test manifest)"}
-        _write(path, rng, t, f, None, head_lin, head_ang, custom)
-        manifest[name] = {"effect": effect, "params": params, "peak_G": peak,
-                          "pulse": {"rise_s": rise, "fall_s": fall, "jerk": jerk, "hold_s": hold}}
+        _write_hidden(out_dir / name, rng, t, f, r.head_fx, r.head_fz, r.head_rate)
+        manifest[name] = {"effect": effect, "params": params, **_pulse_truth(pulse)}
     (out_dir / "manifest.yaml").write_text(
         "# TEST-ONLY truth of the hidden-effect bags. Nothing outside test/ may read this.\n"
         + yaml.safe_dump(manifest, sort_keys=False))
@@ -141,26 +156,17 @@ def make_mounts(out_dir, seed=13):
     out_dir.mkdir(parents=True, exist_ok=True)
     manifest = {}
     rng = np.random.default_rng(seed)
-    for name, (f_hz, zeta), (peak, rise, fall, jerk, hold) in MOUNTS:
-        t = np.arange(0.0, l7.T_END, l7.DT)
-        fz = drop_pulse(t, l7.T_IMPACT, peak, rise, fall, l7.SEATED, jerk=jerk, hold=hold)
-        f = np.c_[np.zeros_like(t), np.zeros_like(t), fz]
+    for name, (f_hz, zeta), pulse in MOUNTS:
+        t, f = _drive(pulse)
         r = simulate(build(ModelSpec({k: dict(v) for k, v in l7.SLIP_III.items()})), t, f)
         omega = 2.0 * np.pi * f_hz
         mount = linear_measurement(*base_excited(omega, zeta), ("head_fx", "head_fz"))
         data = apply_measurement([mount], FIELD, r.data.copy())
-        head_lin = np.c_[data[:, FIELD["head_fx"]], np.zeros_like(t), data[:, FIELD["head_fz"]]]
-        head_ang = np.c_[np.zeros_like(t), r.head_rate, np.zeros_like(t)]
-        path = out_dir / name
-        if path.exists():
-            shutil.rmtree(path)
-        custom = {"test_time_zero_ns": str(int(round(l7.T_IMPACT * 1e9))),
-                  "provenance": "synthetic test record (hidden effect, see the test manifest)"}
-        _write(path, rng, t, f, None, head_lin, head_ang, custom)
+        _write_hidden(out_dir / name, rng, t, f, data[:, FIELD["head_fx"]],
+                      data[:, FIELD["head_fz"]], r.head_rate)
         manifest[name] = {"effect": "sensor_mount",
                           "params": {"omega": float(omega), "zeta": zeta},
-                          "frequency_hz": f_hz, "peak_G": peak,
-                          "pulse": {"rise_s": rise, "fall_s": fall, "jerk": jerk, "hold_s": hold}}
+                          "frequency_hz": f_hz, **_pulse_truth(pulse)}
     (out_dir / "manifest.yaml").write_text(
         "# TEST-ONLY truth of the sensor-mount bags. Nothing outside test/ may read this.\n"
         + yaml.safe_dump(manifest, sort_keys=False))
