@@ -41,7 +41,7 @@ PLUGIN_HELP = ("load an effect plugin: a .py file exposing EFFECT, or a module n
 def _leading_plugins(argv):
     """Split leading global options (--debug, --plugin PATH) off for 'run'."""
     refs, rest = [], list(argv)
-    while rest[:1] and rest[0].startswith("--plugin") or rest[:1] == ["--debug"]:
+    while rest and (rest[0] in ("--debug", "--plugin") or rest[0].startswith("--plugin=")):
         opt = rest.pop(0)
         if opt == "--plugin" and rest:
             refs.append(rest.pop(0))

@@ -19,6 +19,7 @@ from .. import bagio, config
 from ..errors import UserError
 from ..model import G
 from ..messages import INPUT_TOPICS, PREDICTED_TOPICS
+from ..model.effects import plugins
 from .conversions import dds_env
 
 
@@ -58,9 +59,9 @@ def replay(bag_path, cfg_path, out, rate=1.0, domain_id=None, log=print):
     procs = []
     try:
         log(f"replay: domain {env['ROS_DOMAIN_ID']}, starting head_neck_node ({cfg_path})")
-        from ..model.effects.plugins import SOURCES     # --plugin ones reach the node too
+        # plugins loaded here (--plugin) reach the node too; the config's it loads itself
         node = start([py, "-m", "atb_neck_ros.ros.node",
-                      *[f"--plugin={src}" for src in SOURCES.values()], "--ros-args",
+                      *[f"--plugin={src}" for src in plugins.SOURCES.values()], "--ros-args",
                       "--params-file", str(cfg_path)], env, logs / "node.log")
         procs.append(node)
         rec = start([py, "-m", "atb_neck_ros.cli", "record", "-o", str(out), *topics], env,

@@ -79,3 +79,17 @@ def test_plugin_effect_live_in_the_node(ros, tmp_path):
     after = with_mount()[-1]
     assert after[0] < 0.5 * before[0], (before, after)
     assert procs.sigint(nd, 2.0) == 0
+
+
+def test_broken_plugin_stops_the_node_with_one_line(tmp_path):
+    """`atb-neck --plugin FILE run ...`: the plugin reaches the node, a broken one is refused."""
+    import subprocess
+    import sys
+    bad = tmp_path / "broken_mount.py"
+    bad.write_text("EFFECT = None\n")
+    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", "--plugin", str(bad), "run",
+                        "--ros-args", "--params-file", str(ROOT / "config" / "l7_slip.yaml")],
+                       cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2, p.stderr[-1000:]
+    err = [ln for ln in p.stderr.splitlines() if "error" in ln]
+    assert len(err) == 1 and str(bad) in err[0] and "Traceback" not in p.stderr
