@@ -61,20 +61,12 @@ def residual_signature(problem, spec, consistent: bool, rms_limit: float,
     filter of the chain's prediction explains), so the transfer view is also fitted from the
     baseline's prediction, and the one explaining more of its own residual is reported, with
     ``"from": "chain" | "baseline"``."""
-    if consistent:
-        return []
-    try:
-        r = simulate(build(spec), problem.t, problem.f)
-    except (UserError, ValueError, ZeroDivisionError, OverflowError, FloatingPointError):
+    r = None if consistent else _simulate(spec, problem)
+    if r is None:
         return []
     t_on = r.t_on if r.t_on is not None else problem.t_ref
     states = _states(r, problem)
-    r0 = None
-    if baseline is not None and baseline != spec:
-        try:
-            r0 = simulate(build(baseline), problem.t, problem.f)
-        except (UserError, ValueError, ZeroDivisionError, OverflowError, FloatingPointError):
-            r0 = None
+    r0 = _simulate(baseline, problem) if baseline is not None and baseline != spec else None
     per = []
     for name, tm, meas, sigma in problem.chans:
         pred = np.interp(tm, problem.t, getattr(r, name))
@@ -114,6 +106,14 @@ def residual_signature(problem, spec, consistent: bool, rms_limit: float,
         entry["hint"] = _hint(entry)
         out.append(entry)
     return sorted(out, key=lambda e: -e["energy_fraction"])
+
+
+def _simulate(spec, problem):
+    """The model of ``spec`` over the problem's drive, None when the model rejects it."""
+    try:
+        return simulate(build(spec), problem.t, problem.f)
+    except (UserError, ValueError, ZeroDivisionError, OverflowError, FloatingPointError):
+        return None
 
 
 def _states(r, problem) -> dict:
