@@ -58,9 +58,8 @@ def test_no_hidden_effect_gives_none():
     assert d["verdict"]["confidence"] == "none" and d["verdict"]["missing_effect"] is None
 
 
-def test_physics_outside_the_library_is_not_named_high(tmp_path):
-    """A measured head z with a 28 Hz damped ring after impact (say, a loose bite block): no
-    library effect makes it, so nothing may be named with high confidence."""
+def ring_bag(path):
+    """hidden_none with a 28 Hz ring (60 ms decay) added to head z from 20 ms after impact."""
     src = bagio.read_bag(HIDDEN / "hidden_none")
     seat, head = src.get("/seat/imu"), src.get("/head/imu")
     tau = head.t - src.t_zero
@@ -68,11 +67,17 @@ def test_physics_outside_the_library_is_not_named_high(tmp_path):
                     * np.sin(2 * np.pi * 28 * (tau - 0.02)), 0.0)
     lin = head.values["lin"].copy()
     lin[:, 2] += ring
-    bagio.write_sensor_bag(tmp_path / "ring", {
+    bagio.write_sensor_bag(path, {
         "/seat/imu": (seat.t, seat.values["lin"], seat.values["ang"], "seat"),
         "/head/imu": (head.t, lin, head.values["ang"], "head")},
         custom={"test_time_zero_ns": src.custom["test_time_zero_ns"]})
-    d = diagnose(run(_seat_cfg(), tmp_path / "ring"), progress=lambda m: None)
+    return path
+
+
+def test_physics_outside_the_library_is_not_named_high(tmp_path):
+    """A measured head z with a 28 Hz damped ring after impact (say, a loose bite block): no
+    library effect makes it, so nothing may be named with high confidence."""
+    d = diagnose(run(_seat_cfg(), ring_bag(tmp_path / "ring")), progress=lambda m: None)
     assert d["verdict"]["confidence"] != "high", d["verdict"]
 
 

@@ -13,12 +13,13 @@ import numpy as np
 import pytest
 import yaml
 
-from atb_neck_ros import bagio, config
+from atb_neck_ros import config
 from atb_neck_ros.analysis.compare import compare
 from atb_neck_ros.analysis.fitting import make_problem
 from atb_neck_ros.analysis.runs import run
 from atb_neck_ros.analysis.signature import residual_signature
-from atb_neck_ros.model import G
+
+from .test_hidden_effects import ring_bag
 
 ROOT = Path(__file__).resolve().parents[2]
 MOUNTS = ROOT / "test" / "data" / "hidden_mount"
@@ -115,18 +116,7 @@ def test_no_resonance_named_without_a_mount(name):
 def test_a_ring_added_to_the_measurement_is_the_residual_view(tmp_path):
     """A 28 Hz damped ring added to head z (no filter of the prediction makes it): the residual
     view finds it (ζ = 1/(τ·2π·28 Hz) = 0.095 for the 60 ms decay), the transfer view does not."""
-    src = bagio.read_bag(HIDDEN / "hidden_none")
-    seat, head = src.get("/seat/imu"), src.get("/head/imu")
-    tau = head.t - src.t_zero
-    ring = np.where(tau > 0.02, 2.0 * G * np.exp(-(tau - 0.02) / 0.06)
-                    * np.sin(2 * np.pi * 28 * (tau - 0.02)), 0.0)
-    lin = head.values["lin"].copy()
-    lin[:, 2] += ring
-    bagio.write_sensor_bag(tmp_path / "ring", {
-        "/seat/imu": (seat.t, seat.values["lin"], seat.values["ang"], "seat"),
-        "/head/imu": (head.t, lin, head.values["ang"], "head")},
-        custom={"test_time_zero_ns": src.custom["test_time_zero_ns"]})
-    sig = _signature(_seat_cfg(), tmp_path / "ring")
+    sig = _signature(_seat_cfg(), ring_bag(tmp_path / "ring"))
     e = sig[0]
     assert e["channel"] == "head_fz" and e["hint_rests_on"] == "residual", e
     assert e["views"]["transfer"] is None

@@ -60,3 +60,25 @@ class Collector:
         while time.monotonic() < end and not cond():
             rclpy.spin_once(self.node, timeout_sec=0.05)
         return cond()
+
+
+def previous_passes(col, min_samples=500):
+    """(head-z RMS m/s², effects) of each completed pass the node reported on /diagnostics."""
+    out = []
+    for m in col.msgs["/diagnostics"]:
+        d = {kv.key: kv.value for kv in m.status[0].values}
+        if int(d["error_samples_previous_pass"]) > min_samples:
+            out.append((float(d["rms_error_head_z_previous_pass_m_s2"]),
+                        d["effects_previous_pass"]))
+    return out
+
+
+def set_parameter(node, cli, name, ptype, **value):
+    """One SetParameters call on the node's service client; its result."""
+    import rclpy
+    from rcl_interfaces.msg import Parameter, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    p = Parameter(name=name, value=ParameterValue(type=ptype, **value))
+    fut = cli.call_async(SetParameters.Request(parameters=[p]))
+    rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
+    return fut.result().results[0]

@@ -6,7 +6,8 @@ import time
 import numpy as np
 import pytest
 
-from test.ros.harness import ROOT, Collector, Procs  # sets the isolated domain first
+from test.ros.harness import (ROOT, Collector, Procs,  # sets the isolated domain first
+                              previous_passes, set_parameter)
 
 rclpy = pytest.importorskip("rclpy")
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
@@ -162,7 +163,7 @@ def test_watch_the_error_fall_live(ros, tmp_path):
     """L7 looped into the node running config/l7_fitted.yaml without its last ladder step
     (slip_quadratic_damping disabled); enabling it by SetParameters lowers the head-z RMS of a
     full pass on /diagnostics; an invalid value is refused."""
-    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.msg import ParameterType
     from rcl_interfaces.srv import SetParameters
     node, procs = ros
     cfg = config.load(ROOT / "config" / "l7_fitted.yaml")
@@ -179,22 +180,13 @@ def test_watch_the_error_fall_live(ros, tmp_path):
                 "/head/imu")
 
     def passes():
-        out = []
-        for m in col.msgs["/diagnostics"]:
-            d = {kv.key: kv.value for kv in m.status[0].values}
-            if int(d["error_samples_previous_pass"]) > 500:
-                out.append((float(d["rms_error_head_z_previous_pass_m_s2"]),
-                            d["effects_previous_pass"]))
-        return out
+        return previous_passes(col)
     assert col.spin_until(lambda: len(passes()) >= 1, 30)
     before = passes()[-1]
     assert "slip_quadratic_damping" not in before[1]
 
     def set_(name, ptype, **value):
-        p = Parameter(name=name, value=ParameterValue(type=ptype, **value))
-        fut = cli.call_async(SetParameters.Request(parameters=[p]))
-        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
-        return fut.result().results[0]
+        return set_parameter(node, cli, name, ptype, **value)
     refused = set_("effects.slip_quadratic_damping.c2", ParameterType.PARAMETER_DOUBLE,
                    double_value=-1.0)
     assert not refused.successful and "c2" in refused.reason

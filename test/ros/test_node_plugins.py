@@ -8,7 +8,8 @@ import os
 import pytest
 import yaml
 
-from test.ros.harness import ROOT, Collector, Procs  # sets the isolated domain first
+from test.ros.harness import (ROOT, Collector, Procs,  # sets the isolated domain first
+                              previous_passes, set_parameter)
 
 rclpy = pytest.importorskip("rclpy")
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
@@ -29,7 +30,7 @@ def ros():
 
 
 def test_plugin_effect_live_in_the_node(ros, tmp_path):
-    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.msg import ParameterType
     from rcl_interfaces.srv import SetParameters
     node, procs = ros
     truth = yaml.safe_load((BAG.parent / "manifest.yaml").read_text())[BAG.name]["params"]
@@ -49,19 +50,10 @@ def test_plugin_effect_live_in_the_node(ros, tmp_path):
                 "/head/imu")
 
     def passes():
-        out = []
-        for m in col.msgs["/diagnostics"]:
-            d = {kv.key: kv.value for kv in m.status[0].values}
-            if int(d["error_samples_previous_pass"]) > 300:
-                out.append((float(d["rms_error_head_z_previous_pass_m_s2"]),
-                            d["effects_previous_pass"]))
-        return out
+        return previous_passes(col, 300)
 
     def set_(name, ptype, **value):
-        p = Parameter(name=name, value=ParameterValue(type=ptype, **value))
-        fut = cli.call_async(SetParameters.Request(parameters=[p]))
-        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
-        return fut.result().results[0]
+        return set_parameter(node, cli, name, ptype, **value)
 
     assert col.spin_until(lambda: len(passes()) >= 1, 40)
     before = passes()[-1]
