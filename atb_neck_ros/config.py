@@ -133,6 +133,7 @@ def from_params(flat: dict, source: str = "parameters") -> Config:
 
 
 def plugin_list(v) -> tuple:
+    """The ``plugins`` key's value as a tuple of references (one string is a one-item list)."""
     if isinstance(v, str):
         v = [v]
     if not isinstance(v, (list, tuple)) or not all(isinstance(x, str) and x for x in v):
@@ -163,7 +164,10 @@ def load(path) -> Config:
             raise UserError(f"{path}: {e}") from None
         # effect plugins first: the effects.<plugin>.* keys below need them (SPEC §8.3)
         params = {**params, "plugins": [plugin_loader.resolve(r, path.parent) for r in refs]}
-        plugin_loader.load_all(params["plugins"])
+        try:
+            plugin_loader.load_all(params["plugins"])
+        except UserError as e:
+            raise UserError(f"{path}: plugins: {e}") from None
     try:
         return from_params(flatten(params), str(path))
     except UserError as e:

@@ -7,8 +7,8 @@ predicted/head/residual when measurements arrive), RELIABLE depth 1000, each sta
 drive sample's stamp; /diagnostics at 5 Hz. Physics, injury and error figures all come from
 the pure-Python core. Effect plugins (SPEC §8.3) come from the params file's ``plugins`` key
 (paths relative to that file), ``--plugin PATH`` before ``--ros-args``, and the entry points;
-their ``effects.<name>.*`` parameters are declared like the built-in ones. Executor: SingleThreadedExecutor (EventsExecutor measured here did not
-stop on SIGINT).
+their ``effects.<name>.*`` parameters are declared like the built-in ones. Executor:
+SingleThreadedExecutor (EventsExecutor measured here did not stop on SIGINT).
 """
 
 from __future__ import annotations
