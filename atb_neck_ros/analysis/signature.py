@@ -39,9 +39,9 @@ from ..errors import UserError
 from ..model import build, simulate
 from ..model.measurement import base_excited, response
 
-EXPLAINS = 0.5            # a view "fits" when it explains at least half of the residual energy
-RESONANT_ZETA = 0.7       # above: a lag (over-damped filter), not a resonance
-CORRELATED = 0.6          # |r| from which a residual is said to track a state
+EXPLAINS = 0.5            # a view "fits" when it explains most (≥ half) of the residual energy
+RESONANT_ZETA = 0.5 ** 0.5  # above 1/√2 a 2nd-order response has no resonant peak: a lag
+CORRELATED = 0.6          # |r| from which a residual is said to track a state (r² ≥ 0.36)
 F_MIN_HZ = 2.0            # search band of both views (low end: a few cycles in the fit window)
 STATE_WORDS = {"slip": "slip", "slip_rate": "slip rate", "slip_acceleration": "slip "
                "acceleration", "pitch": "head pitch", "pitch_rate": "head pitch rate",
