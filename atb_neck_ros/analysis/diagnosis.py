@@ -28,12 +28,15 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 
+from types import SimpleNamespace
+
 import numpy as np
 from scipy import stats
 
 from ..errors import UserError
 from ..model.effects import REGISTRY
 from .fitting import Fit, _z, fit, floors_for, make_problem
+from .signature import residual_signature
 
 SIGNIFICANT = -10.0          # SPEC §6: ΔBIC against the baseline, and the gap to the runner-up
 SEPARATED = 10.0
@@ -107,6 +110,13 @@ def consistent(fit_: Fit, problem, st=None) -> bool:
     pooled: white channels would otherwise dilute a structured one."""
     st = st or residual_stats(fit_, problem)
     return all(v["consistent"] for v in st.values())
+
+
+def structured_channels(problem, spec, st=None) -> list:
+    """Channels whose residual under ``spec`` fails a completeness test of `residual_stats`
+    (what the residual signature describes, SPEC §8.2)."""
+    st = st or residual_stats(SimpleNamespace(spec=spec), problem)
+    return [name for name, v in st.items() if not v["consistent"]]
 
 
 def robust(fit_: Fit, problem, draws: int = 24, seed: int = 0) -> dict:
@@ -283,6 +293,11 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
             "converged": f.success,
         })
     verdict = _verdict(problem, base, ranked, rob, workers, progress, tuple(refit))
+    # what the residual left after the best chain looks like (SPEC §8.2)
+    end = verdict.pop("_chain_fit", base)
+    progress("residual signature")
+    signature = residual_signature(problem, end.spec, structured_channels(problem, end.spec),
+                                   baseline=spec)
     return {
         "noise": {k: float(v) for k, v in problem.noise.items()},
         "residual_noise": {k: fl.sigma for k, fl in problem.floors.items()},
@@ -291,8 +306,10 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
         "baseline_residual": residual_stats(base, problem),
         "candidates": cands,
         "verdict": verdict,
+        "residual_signature": signature,
         "_fits": {"baseline": base, **{n: f for n, f in ranked}},
         "_problem": problem,
+        "_chain_spec": end.spec,
     }
 
 
@@ -351,9 +368,9 @@ def _verdict(problem, base, ranked, rob, workers, progress, refit=()):
     if failures:
         return {"missing_effect": best_name, "confidence": "ambiguous",
                 "reason": "; ".join(failures), "greedy_chain": chain,
-                "completeness": completeness}
+                "completeness": completeness, "_chain_fit": cur}
     return {"missing_effect": best_name, "confidence": "high",
             "reason": f"ΔBIC {d_best:.1f}; residual consistent with the noise floor on every "
                       f"channel after {' + '.join(chain)} (" + ", ".join(
                           f"{k} {v['rms_over_noise']:.2f}×" for k, v in st.items()) + ")",
-            "greedy_chain": chain, "completeness": completeness}
+            "greedy_chain": chain, "completeness": completeness, "_chain_fit": cur}
