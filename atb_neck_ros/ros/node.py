@@ -29,6 +29,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 
 from .. import config as cfgmod
+from .. import drive_guard
 from ..analysis.live import RunningError
 from ..errors import UserError
 from ..injury import DRIFilter, margins, tolerance_set
@@ -41,7 +42,11 @@ DRIVE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT,
                        history=HistoryPolicy.KEEP_LAST)
 OUT_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                      history=HistoryPolicy.KEEP_LAST)
-LIMIT = 1e6          # |specific force| above this (m/s², ~1e5 G) is not a measurement
+# a reliable drive is kept whole: KEEP_ALL holds a backlog instead of overwriting it (with
+# KEEP_LAST 1000 a node behind by 1 s on a busy machine lost samples silently; issue 14)
+DRIVE_RELIABLE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                                history=HistoryPolicy.KEEP_ALL)
+LIMIT = drive_guard.LIMIT
 
 
 class HeadNeckNode(Node):
@@ -65,7 +70,7 @@ class HeadNeckNode(Node):
         self.cfg = cfgmod.from_params(self._params(), "node parameters")   # UserError: exit 2
         self._install(self.cfg)
         self.add_on_set_parameters_callback(self._on_set)
-        self.sub_drive, self.drive_reliable = None, None
+        self.sub_drive, self.drive_reliable, self.drive_conflict = None, None, None
         self._match_drive_qos()
         self.create_timer(0.2, self._match_drive_qos)
         self.sub_meas = self.create_subscription(Imu, self.cfg.measured_topic.lstrip("/"),
@@ -78,6 +83,7 @@ class HeadNeckNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.out = conv.OutputMessages()
         self.received = self.rejected = self.dropped = self.resets = 0
+        self.rejected_by, self.resets_backwards = {}, 0     # exact counts per reason
         self.step_times = []
         self.state, self.last_event = "waiting for drive", ""
         self.previous_pass = (0.0, 0, "")   # head-z RMS (m/s²), samples, effects of last pass
@@ -92,11 +98,13 @@ class HeadNeckNode(Node):
         infos = self.get_publishers_info_by_topic(topic)
         reliable = bool(infos) and all(
             i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+        self.drive_conflict = drive_guard.publisher_conflict(topic, [
+            f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos])
         if reliable == self.drive_reliable:
             return
         if self.sub_drive is not None:
             self.destroy_subscription(self.sub_drive)
-        qos = OUT_QOS if reliable else DRIVE_QOS
+        qos = DRIVE_RELIABLE_QOS if reliable else DRIVE_QOS
         self.sub_drive = self.create_subscription(Imu, topic, self._on_drive, qos)
         self.drive_reliable = reliable
 
@@ -143,26 +151,28 @@ class HeadNeckNode(Node):
         self.resets += 1
         self.state, self.last_event = "reset", why
 
+    def _reject(self, reason):
+        self.rejected += 1
+        self.rejected_by[reason] = self.rejected_by.get(reason, 0) + 1
+
     def _on_drive(self, msg: Imu):
         tic = time.perf_counter()
         self.received += 1
         a = msg.linear_acceleration
         t = conv.stamp_s(msg)
-        if not all(math.isfinite(v) and abs(v) < LIMIT for v in (a.x, a.y, a.z)) or \
-                not math.isfinite(t):
-            self.rejected += 1
-            return
         if self.pending is not None:
             cfg, self.pending = self.pending, None
             self._keep_pass_error()
             self._install(cfg)
             self.state, self.last_event = "reset", "parameters changed: model rebuilt"
+        verdict = drive_guard.classify(t, a.x, a.y, a.z, self.last_t)
+        if verdict in drive_guard.REJECTED:      # NaN/Inf, huge, duplicated stamp
+            self._reject(verdict)
+            return
         if self.last_t is not None:
             dt = t - self.last_t
-            if dt == 0.0:
-                self.rejected += 1          # duplicated stamp
-                return
             if dt < 0.0:
+                self.resets_backwards += 1
                 self._reset("drive stamp went backwards (looped bag?): reset to equilibrium")
             elif dt > self.cfg.max_gap:
                 self._reset(f"drive gap of {dt * 1e3:.1f} ms > max_gap: reset to equilibrium")
@@ -173,12 +183,12 @@ class HeadNeckNode(Node):
         try:
             row = self.sim.step(t, a.x, a.y, a.z)
         except (UserError, ValueError, ZeroDivisionError, OverflowError) as e:
-            self.rejected += 1
+            self._reject("model_step")
             self.sim.reset()
             self.last_event = f"model step failed ({e}); reset"
             return
-        if not all(math.isfinite(v) for v in row):
-            self.rejected += 1
+        if not drive_guard.all_finite(row):
+            self._reject("non_finite_state")
             self.sim.reset()
             self.last_event = "non-finite model state; reset to equilibrium"
             return
@@ -187,8 +197,13 @@ class HeadNeckNode(Node):
         dri_value = self.dri.step(t, a.z)
         fx, fz, my = row[FIELD["neck_fx"]], row[FIELD["neck_fz"]], row[FIELD["neck_my"]]
         ax, sh, mo, nm = margins(fx, fz, my, self.tol)
+        margin = (ax, sh, mo, nm, self.tol.dri_limit - dri_value)
+        if not drive_guard.all_finite(margin):      # never a non-finite number on a topic
+            self._reject("non_finite_margin")
+            self.dri.reset()
+            return
         self.nij = self.tol.nij_limit - nm
-        self.margin = (ax, sh, mo, nm, self.tol.dri_limit - dri_value)
+        self.margin = margin
         fields = predicted_fields(row, self.margin)
         stamp = msg.header.stamp
         m_imu, m_joint, m_load, m_margin = self.out.fill(stamp, fields)
@@ -224,6 +239,8 @@ class HeadNeckNode(Node):
         kv = {"state": self.state, "last_event": self.last_event,
               "samples_received": self.received, "samples_rejected": self.rejected,
               "samples_dropped": self.dropped, "resets": self.resets,
+              "resets_backwards": self.resets_backwards,
+              **{f"samples_rejected_{k}": v for k, v in sorted(self.rejected_by.items())},
               "step_time_mean_us": f"{times.mean():.1f}",
               "step_time_p99_us": f"{np.percentile(times, 99):.1f}",
               "error_samples": self.errors.n,
@@ -248,6 +265,9 @@ class HeadNeckNode(Node):
                 level, msg = DiagnosticStatus.ERROR, "injury limit exceeded"
             elif min(fracs) < self.cfg.warn_fraction:
                 level, msg = DiagnosticStatus.WARN, "injury margin below warn_fraction"
+        if self.drive_conflict:
+            level, msg = DiagnosticStatus.ERROR, self.drive_conflict
+            kv["drive_publishers"] = self.drive_conflict
         st.level, st.message = level, msg
         st.values = [KeyValue(key=k, value=str(v)) for k, v in kv.items()]
         arr = DiagnosticArray()
