@@ -106,6 +106,7 @@ def soak(minutes: float, seed: int = 14, rate_hz: float = 1000.0):
     import numpy as np
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy._rclpy_pybind11 import RCLError
     from sensor_msgs.msg import Imu
 
     from atb_neck_ros import bagio
@@ -128,6 +129,7 @@ def soak(minutes: float, seed: int = 14, rate_hz: float = 1000.0):
     me.create_subscription(DiagnosticArray, "/diagnostics", lambda m: seen.update(
         {kv.key: kv.value for kv in m.status[0].values}), 10)
     injected = {k: 0 for k in KINDS}
+    waits = [0]
     rss, crashed = [], None
     sent = 0
     try:
@@ -145,7 +147,13 @@ def soak(minutes: float, seed: int = 14, rate_hz: float = 1000.0):
             msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(ns, 10**9)
             a = msg.linear_acceleration
             a.x, a.y, a.z = lin
-            pub.publish(msg)
+            while True:
+                try:
+                    pub.publish(msg)
+                    return
+                except RCLError:             # KEEP_ALL writer full: the node is behind
+                    waits[0] += 1
+                    time.sleep(0.002)
         t0 = time.perf_counter()
         next_rss = t0
         period_ns = int(round(1e9 / rate_hz))
@@ -203,7 +211,7 @@ def soak(minutes: float, seed: int = 14, rate_hz: float = 1000.0):
         isolation.stop(col)
     out, _ = col.communicate()
     got = json.loads(out.strip().splitlines()[-1])
-    return {"minutes": minutes, "sent": sent, "drive_wall_s": wall, "injected": injected, "crashed": crashed,
+    return {"minutes": minutes, "sent": sent, "drive_wall_s": wall, "backpressure": waits[0], "injected": injected, "crashed": crashed,
             "alive_at_end": alive, "node_exit_code": node_code, "rss": rss, **got}
 
 
@@ -219,7 +227,8 @@ def report(r) -> bool:
     growth = (later[-1] - later[0]) if len(later) >= 2 else float("nan")
     nonfinite = sum(r["non_finite"].values())
     print(f"soak: {r['minutes']:g} min at 1 kHz, {r['sent']} drive samples sent in "
-          f"{r['drive_wall_s']:.1f} s (injected {inj}); node received {d.get('samples_received')}")
+          f"{r['drive_wall_s']:.1f} s (injected {inj}; publisher held back {r['backpressure']} "
+          f"times by a full KEEP_ALL queue); node received {d.get('samples_received')}")
     print(f"crashes: {0 if r['alive_at_end'] and not r['crashed'] else 1} "
           f"(node exit code on SIGINT {r['node_exit_code']})")
     print("outputs: " + ", ".join(f"{t} {n}" for t, n in r["counts"].items())

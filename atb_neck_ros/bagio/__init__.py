@@ -8,7 +8,11 @@ NaN samples (isolated ones are skipped and counted instead).
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import shutil
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,6 +24,7 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from ..errors import UserError
+from . import recover
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 RECONSTRUCTION_NOTE = "reconstructed from published peak values; not the original recording"
@@ -124,6 +129,9 @@ def _clean(path, topic, t, values, check):
 def read_bag(path, topics=None, keep_raw: bool = False) -> Bag:
     """Read a rosbag2 bag (directory or .mcap) into arrays; only ``topics`` if given."""
     path = Path(path)
+    damaged = recover.read_damaged(path, read_bag, topics=topics, keep_raw=keep_raw)
+    if damaged is not None:              # a recording its writer left open: recovered copy
+        return damaged
     if not path.exists():
         raise UserError(f"{path}: no such bag")
     custom = {}
@@ -233,39 +241,123 @@ def joint_state_msg(t_s, names, pos, vel, eff):
 
 class BagWriter:
     """Write a rosbag2 MCAP bag; refuses to overwrite. ``write`` takes rosbags messages or
-    raw CDR bytes. Use as a context manager so an interrupted write still closes the bag."""
+    raw CDR bytes. Use as a context manager: on success the bag is closed, on an exception it
+    is removed (nothing partial is left looking like a bag).
 
-    def __init__(self, path, custom: dict | None = None):
+    ``atomic`` (default): the bag is written under a hidden temporary name beside ``path`` and
+    renamed to ``path`` when closed. A recorder passes ``atomic=False`` and calls
+    :meth:`flush` and :meth:`write_metadata` periodically instead, so a writer that dies leaves
+    a recording ``atb-neck reindex`` recovers up to the last flush. Disk errors (unwritable
+    directory, disk full) are one-line :class:`UserError`.
+    """
+
+    def __init__(self, path, custom: dict | None = None, atomic: bool = True):
         self.path = Path(path)
         if self.path.exists():
             raise UserError(f"{self.path}: already exists; refusing to overwrite")
-        self._w = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
-        for k, v in (custom or {}).items():
-            self._w.set_custom_data(k, str(v))
-        self._conns = {}
-        self._w.open()
+        self._tmp = None
+        work = self.path
+        try:
+            if atomic:
+                self.path.parent.mkdir(parents=True, exist_ok=True)
+                self._tmp = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.partial-",
+                                                  dir=self.path.parent))
+                work = self._tmp / self.path.name     # the MCAP is named after its directory
+            self._w = Writer(work, version=9, storage_plugin=StoragePlugin.MCAP)
+            for k, v in (custom or {}).items():
+                self._w.set_custom_data(k, str(v))
+            self._conns = {}
+            self._w.open()
+        except OSError as e:
+            self._remove_tmp()
+            raise self._disk_error(e, "cannot create the bag") from None
 
-    def add_topic(self, topic, msgtype, qos=QOS_RELIABLE):
+    def _disk_error(self, e, what):
+        return UserError(f"{self.path}: {what} ({e.strerror or e})")
+
+    def _remove_tmp(self):
+        if self._tmp is not None:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+
+    def set_custom_data(self, key, value):
+        self._w.set_custom_data(key, str(value))
+
+    def add_topic(self, topic, msgtype, qos=QOS_RELIABLE, msgdef=None, rihs01=None):
         if topic not in self._conns:
             self._conns[topic] = self._w.add_connection(
-                topic, msgtype, typestore=TYPESTORE, offered_qos_profiles=[qos])
+                topic, msgtype, typestore=TYPESTORE, msgdef=msgdef, rihs01=rihs01,
+                offered_qos_profiles=[qos])
         return self._conns[topic]
+
+    def flush(self, fsync: bool = False):
+        """Put every message written so far on disk as a whole MCAP chunk (rosbags keeps the
+        open chunk in memory until 1 MiB). Uses rosbags' McapWriter (pinned 0.11.9)."""
+        storage = self._w.storage
+        try:
+            if storage.chunk.msgs:
+                storage.close_chunk()
+            storage.bio.flush()
+            if fsync:
+                os.fsync(storage.bio.fileno())
+        except OSError as e:
+            raise self._disk_error(e, "write failed") from None
+
+    def write_metadata(self):
+        """Write metadata.yaml for what is written so far (rosbags' own ``close`` builds it,
+        with a stand-in storage whose close does nothing: the MCAP stays open)."""
+        w, storage = self._w, self._w.storage
+
+        class _StillOpen:
+            path = storage.path
+
+            def close(self, version, metadata):
+                pass
+        w.storage = _StillOpen()
+        try:
+            w.close()
+        except OSError as e:
+            raise self._disk_error(e, "cannot write metadata.yaml") from None
+        finally:
+            w.storage = storage
+        _mark_jazzy(w.metapath)
 
     def write(self, topic, msgtype, log_ns: int, msg):
         conn = self.add_topic(topic, msgtype)
         data = msg if isinstance(msg, (bytes, bytearray, memoryview)) else \
             TYPESTORE.serialize_cdr(msg, msgtype)
-        self._w.write(conn, int(log_ns), data)
+        try:
+            self._w.write(conn, int(log_ns), data)
+        except OSError as e:                   # a full chunk goes to disk inside write
+            raise self._disk_error(e, "write failed") from None
 
     def close(self):
-        self._w.close()
-        _mark_jazzy(self.path / "metadata.yaml")
+        try:
+            self._w.close()
+            _mark_jazzy(self._w.metapath)
+            if self._tmp is not None:
+                if self.path.exists():
+                    raise UserError(f"{self.path}: appeared while writing; refusing to overwrite"
+                                    f" (the new bag is in {self._tmp})")
+                self._w.path.rename(self.path)
+                self._tmp.rmdir()
+        except OSError as e:
+            self.abort()
+            raise self._disk_error(e, "write failed") from None
+
+    def abort(self):
+        """Stop writing; an atomic bag is removed, a recording is left for reindex."""
+        with contextlib.suppress(Exception):
+            self._w.abort()
+        self._remove_tmp()
 
     def __enter__(self):
         return self
 
-    def __exit__(self, *exc):
-        self.close()
+    def __exit__(self, exc_type, *exc):
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
 
 
 def _mark_jazzy(meta: Path) -> None:

@@ -1,4 +1,4 @@
-"""`atb-neck make-bags` (and, by subject, the other commands that make or mend bags)."""
+"""`atb-neck make-bags`, `atb-neck reindex` (the commands that make or mend bags)."""
 
 from pathlib import Path
 
@@ -11,7 +11,17 @@ def cmd_make_bags(a) -> int:
     return 0
 
 
+def cmd_reindex(a) -> int:
+    from ..bagio.recover import reindex
+    reindex(a.bag)
+    return 0
+
+
 def add_commands(sub) -> None:
+    s = sub.add_parser("reindex", help="rebuild metadata.yaml and an indexed MCAP from a "
+                       "recording whose writer died (like ros2 bag reindex)")
+    s.add_argument("bag", help="bag directory or .mcap file")
+    s.set_defaults(func=cmd_reindex)
     s = sub.add_parser("make-bags", help="regenerate the L7 reconstruction and the hidden-effect "
                        "test bags (deterministic, seeded)")
     s.add_argument("--root", default=".", help="package source root (default: .)")

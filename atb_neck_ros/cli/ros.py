@@ -17,13 +17,35 @@ def cmd_record(a) -> int:
     return recorder.main(a)
 
 
+def _print_recorded(r) -> None:
+    """Per topic "recorded N of M expected"; a shortfall or a child's death is a WARN line."""
+    for topic, c in r.topics.items():
+        of = f" of {c['expected']} expected" if c["expected"] is not None else ""
+        print(f"{topic}: recorded {c['recorded']}{of}")
+    for topic, n in r.missing.items():
+        print(f"WARN: {topic}: {n} messages missing from the recording")
+    for p in r.problems:
+        print(f"WARN: {p}")
+    if r.missing:
+        print(f"WARN: the recording is incomplete (exit code {r.exit_code})")
+
+
 def cmd_replay(a) -> int:
     import json
     from .. import bagio
+    from ..errors import UserError
     from ..ros.replay import print_summary, replay, summarize_recording
-    out, codes = replay(a.bag, a.config, a.output, a.rate)
+    r = replay(a.bag, a.config, a.output, a.rate)
+    out, codes = r.out, r.codes
     src = bagio.read_bag(a.bag)
-    s = summarize_recording(out, src.t_zero)
+    if not a.json:
+        _print_recorded(r)
+    try:
+        s = summarize_recording(out, src.t_zero)
+    except UserError as e:                    # e.g. no predicted topic recorded at all
+        print(f"WARN: no summary: {e}")
+        return r.exit_code or 3
+    s["recorded"], s["problems"] = r.topics, r.problems
     s["time_reference"] = "impact" if src.t_zero is not None else "first sample"
     s["exit_codes"] = codes
     if src.custom.get("provenance"):
@@ -32,7 +54,7 @@ def cmd_replay(a) -> int:
         print(json.dumps(s, indent=2))
     else:
         print_summary(s)
-    return 0 if all(c == 0 for c in codes.values()) else 1
+    return r.exit_code
 
 
 def add_commands(sub) -> None:
@@ -46,6 +68,8 @@ def add_commands(sub) -> None:
     s.add_argument("--delay", type=float, default=0.0, help="s to wait before playing")
     s.add_argument("--clock", action="store_true", help="publish /clock from bag time")
     s.add_argument("--wait-timeout", type=float, default=5.0, help="s to wait for subscribers")
+    s.add_argument("--wait-for", nargs="*", metavar="TOPIC=N",
+                   help="wait (up to --wait-timeout) for N reliable subscribers on TOPIC")
     s.set_defaults(func=cmd_play)
     s = sub.add_parser("record", help="record topics to a rosbag2 MCAP bag")
     s.add_argument("-o", "--output", required=True)

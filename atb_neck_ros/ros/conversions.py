@@ -70,9 +70,7 @@ def stamp_ns(msg) -> int:
 
 
 def dds_env(domain_id: int) -> dict:
-    """Environment for a child process that talks DDS on loopback only."""
-    import os
-    env = dict(os.environ)
-    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    env["ROS_DOMAIN_ID"] = str(domain_id)
-    return env
+    """Environment for a child process on ``domain_id``, loopback-only unless the user set a
+    discovery range (see ros/isolation.py)."""
+    from .isolation import child_env
+    return child_env(domain_id)

@@ -37,6 +37,7 @@ from ..messages import predicted_fields
 from ..model import build
 from ..model.simulator import FIELD, Simulator
 from . import conversions as conv
+from . import isolation
 
 DRIVE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT,
                        history=HistoryPolicy.KEEP_LAST)
@@ -277,6 +278,7 @@ class HeadNeckNode(Node):
 
 
 def main(args=None):
+    isolation.loopback_default()          # loopback discovery unless the user set a range
     rclpy.init(args=args)
     node = None
     try:

@@ -12,14 +12,17 @@ import time
 import numpy as np
 import rclpy
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.duration import Duration
 from rosgraph_msgs.msg import Clock
 
 from .. import bagio
+from . import isolation
 from .conversions import msg_class
 from ..errors import UserError
 
 PLAY_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                       history=HistoryPolicy.KEEP_LAST)
+ACK_TIMEOUT = 30.0       # s to wait at the end for reliable subscribers to acknowledge
 
 
 
@@ -45,11 +48,27 @@ def play(bag_path, rate=1.0, loop=False, topics=None, remap=(), start_offset=0.0
     if clock:
         clock_pub = node.create_publisher(Clock, "/clock", 10)
     deadline = time.monotonic() + wait_timeout
-    waiting = [pubs[t] for t in (wait_for or [])] or list(pubs.values())
-    while time.monotonic() < deadline and any(p.get_subscription_count() == 0 for p in waiting):
+    # wait_for: topic -> subscribers to wait for (a list of topics: one each); default: one
+    # on every topic
+    wanted = dict(wait_for) if isinstance(wait_for, dict) else {t: 1 for t in wait_for or ()}
+    waiting = [(pubs[t], n) for t, n in wanted.items() if t in pubs] or \
+        [(p, 1) for p in pubs.values()]
+
+    def readers(p):
+        if not wanted:
+            return p.get_subscription_count()
+        # a reader that is still best-effort (head_neck_node turns reliable once it sees
+        # reliable publishers) would lose what is played before it turns: count reliable ones
+        return sum(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+                   for i in node.get_subscriptions_info_by_topic(p.topic_name))
+
+    def short():
+        return [p.topic_name for p, n in waiting if readers(p) < n]
+    while time.monotonic() < deadline and short():
         rclpy.spin_once(node, timeout_sec=0.05)
-    if any(p.get_subscription_count() == 0 for p in waiting):
-        log(f"play: no subscriber on some topics after {wait_timeout:.1f} s; playing anyway")
+    if short():
+        log(f"play: too few subscribers on {', '.join(short())} after {wait_timeout:.1f} s; "
+            f"playing anyway")
     time.sleep(delay)
     late = []
     n = 0
@@ -69,7 +88,10 @@ def play(bag_path, rate=1.0, loop=False, topics=None, remap=(), start_offset=0.0
             n += 1
         if not loop:
             break
-    time.sleep(0.2)                       # let the last reliable messages go out
+    # the last reliable messages: until every subscriber has acknowledged them (a slow one on
+    # a busy machine is seconds behind; destroying the writer earlier loses its tail)
+    for p in pubs.values():
+        p.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT))
     node.destroy_node()
     late_ms = np.array(late) * 1e3
     log(f"play: published {n} messages; lateness median {np.median(late_ms):.3f} ms, "
@@ -77,11 +99,25 @@ def play(bag_path, rate=1.0, loop=False, topics=None, remap=(), start_offset=0.0
     return n
 
 
+def _wait_for(specs):
+    """``TOPIC=N`` (or ``TOPIC``: one) -> {topic: N}."""
+    out = {}
+    for spec in specs or ():
+        topic, _, n = spec.partition("=")
+        try:
+            out[topic] = int(n or 1)
+        except ValueError:
+            raise UserError(f"--wait-for {spec}: expected TOPIC=N (N subscribers)") from None
+    return out
+
+
 def main(a) -> int:
+    wait_for = _wait_for(getattr(a, "wait_for", None))
+    isolation.loopback_default()
     rclpy.init()
     try:
         play(a.bag, a.rate, a.loop, a.topics or None, a.remap or (), a.start_offset, a.delay,
-             a.clock, a.wait_timeout)
+             a.clock, a.wait_timeout, wait_for=wait_for or None)
     except KeyboardInterrupt:
         pass
     finally:

@@ -1,91 +1,196 @@
 """`atb-neck replay BAG --config CFG -o DIR`: node + recorder + player, the launch equivalent.
 
-Children run on an isolated DDS domain on loopback; they are always stopped (SIGINT, then
-SIGKILL after a timeout), also on Ctrl-C. Prints progress and a summary read from the recording.
+Lossless, or it says what it lost (issue 14). From the input bag it knows how many messages the
+recording must hold per topic: every message of every played topic, and one message per
+predicted topic for each drive sample the node steps on (``drive_guard.stepped_count``). After
+the player has published everything (and its reliable writers are acknowledged), replay waits
+until the recorder's metadata.yaml (refreshed while it records) shows every expected count, or
+``DRAIN_TIMEOUT`` s pass, or ``STALL_TIMEOUT`` s pass without progress; only then it stops the
+recorder, which drains and closes the bag. :class:`ReplayResult` carries per topic the recorded
+and expected counts; a shortfall makes ``exit_code`` 3.
+
+The DDS boundary: children run on a private domain (``isolation.private_domain``), loopback
+discovery unless the user set a range, each in its own process group with a parent-death
+signal; they are always stopped (SIGINT, then SIGKILL after a timeout) — also on Ctrl-C, on
+SIGTERM, when one child dies, and (by the kernel) when replay itself is killed.
 """
 
 from __future__ import annotations
 
-import os
 import signal
-import subprocess
 import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import yaml
 
-from .. import bagio, config
+from .. import bagio, config, drive_guard
+from ..bagio import recover
 from ..errors import UserError
 from ..model import G
 from ..messages import INPUT_TOPICS, PREDICTED_TOPICS
-from .conversions import dds_env
+from . import isolation
+
+RESIDUAL, DIAGNOSTICS = "/predicted/head/residual", "/diagnostics"
+DRAIN_TIMEOUT, STALL_TIMEOUT = 60.0, 15.0
+EXIT_CHILD_FAILED, EXIT_INCOMPLETE = 1, 3
 
 
 def stop(proc, timeout=5.0):
-    """SIGINT, wait, then SIGKILL; returns the exit code."""
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-    return proc.returncode
+    """SIGINT, wait, then SIGKILL (the child's whole process group); returns the exit code."""
+    return isolation.stop(proc, timeout)
 
 
 def start(args, env, log_path):
-    fh = open(log_path, "w")
-    return subprocess.Popen(args, env=env, stdout=fh, stderr=subprocess.STDOUT,
-                            start_new_session=True)
+    return isolation.start(args, env, log_path)
 
 
-def replay(bag_path, cfg_path, out, rate=1.0, domain_id=None, log=print):
+@dataclass
+class ReplayResult:
+    out: Path
+    codes: dict                                  # child -> exit code
+    topics: dict = field(default_factory=dict)   # topic -> {"recorded": N, "expected": M|None}
+    problems: list = field(default_factory=list)  # child deaths, timeouts, a reindexed bag
+
+    @property
+    def missing(self) -> dict:
+        """topic -> messages the recording lacks."""
+        return {t: c["expected"] - c["recorded"] for t, c in self.topics.items()
+                if c["expected"] is not None and c["recorded"] < c["expected"]}
+
+    @property
+    def exit_code(self) -> int:
+        if self.missing:
+            return EXIT_INCOMPLETE
+        return 0 if all(c == 0 for c in self.codes.values()) else EXIT_CHILD_FAILED
+
+
+def expected_counts(bag_path, drive_topic) -> dict:
+    """topic -> messages a lossless replay records: each played topic whole, and one per
+    predicted topic for each drive sample the node steps on."""
+    bag = bagio.read_bag(bag_path, keep_raw=True)
+    bag.get(drive_topic)
+    out = {t: len(bag.raw[t]) for t in INPUT_TOPICS if t in bag.raw}
+    msgs = (bagio.TYPESTORE.deserialize_cdr(d, bag.topics[drive_topic])
+            for _, d in sorted(bag.raw[drive_topic], key=lambda e: e[0]))
+    n = drive_guard.stepped_count(
+        (m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, m.linear_acceleration.x,
+         m.linear_acceleration.y, m.linear_acceleration.z) for m in msgs)
+    out.update({t: n for t in PREDICTED_TOPICS})
+    return out
+
+
+def _recorded(out: Path) -> dict:
+    """topic -> count from the recorder's metadata.yaml (written atomically while recording)."""
+    try:
+        info = yaml.safe_load((out / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        return {t["topic_metadata"]["name"]: int(t["message_count"])
+                for t in info.get("topics_with_message_count") or []}
+    except (OSError, yaml.YAMLError, KeyError, TypeError):
+        return {}
+
+
+def _raise_on_signal(*_):
+    raise KeyboardInterrupt
+
+
+def _check_alive(children, logs):
+    for name, p in children.items():
+        if p.poll() is not None:
+            log_file = logs / f"{name}.log"
+            lines = log_file.read_text().strip().splitlines() if log_file.exists() else []
+            return (f"{name} exited early (code {p.returncode}): "
+                    f"{lines[-1] if lines else 'no output'} (log: {log_file})")
+    return None
+
+
+def replay(bag_path, cfg_path, out, rate=1.0, domain_id=None, log=print) -> ReplayResult:
     cfg = config.load(cfg_path)
+    expected = expected_counts(bag_path, cfg.drive_topic)
     bag = bagio.read_bag(bag_path)
-    bag.get(cfg.drive_topic)
     out = Path(out)
     if out.exists():
         raise UserError(f"{out}: already exists; refusing to overwrite")
     out.parent.mkdir(parents=True, exist_ok=True)
     logs = out.parent / (out.name + "_logs")
     logs.mkdir(exist_ok=True)
-    env = dds_env(domain_id if domain_id is not None else 100 + os.getpid() % 100)
+    env = isolation.child_env(domain_id if domain_id is not None else
+                              isolation.private_domain())
     py = sys.executable
     duration = max(float(s.t[-1] - s.t[0]) for s in bag.series.values() if len(s))
-    topics = list(PREDICTED_TOPICS) + ["/predicted/head/residual", "/diagnostics"] + \
-        [t for t in INPUT_TOPICS if t in bag.topics]
-    procs = []
+    played = [t for t in INPUT_TOPICS if t in bag.topics]
+    topics = list(PREDICTED_TOPICS) + [RESIDUAL, DIAGNOSTICS] + played
+    # the player starts when its reliable readers are there: the recorder on every topic, and
+    # the node on its drive (its measured-head subscription is best-effort, not waited for)
+    readers = [f"{t}={1 + (t == cfg.drive_topic)}" for t in played]
+    children, codes, problems = {}, {}, []
+    old_term = signal.signal(signal.SIGTERM, _raise_on_signal)
     try:
         log(f"replay: domain {env['ROS_DOMAIN_ID']}, starting head_neck_node ({cfg_path})")
-        node = start([py, "-m", "atb_neck_ros.ros.node", "--ros-args", "--params-file",
-                      str(cfg_path)], env, logs / "node.log")
-        procs.append(node)
-        rec = start([py, "-m", "atb_neck_ros.cli", "record", "-o", str(out), *topics], env,
-                    logs / "record.log")
-        procs.append(rec)
-        time.sleep(2.0)
-        for p, name, logname in ((node, "node", "node.log"), (rec, "recorder", "record.log")):
-            if p.poll() is not None:
-                lines = (logs / logname).read_text().strip().splitlines()
-                raise UserError(f"{name} exited at start (code {p.returncode}): "
-                                f"{lines[-1] if lines else 'no output'} (log: {logs / logname})")
+        children["node"] = start([py, "-m", "atb_neck_ros.ros.node", "--ros-args",
+                                  "--params-file", str(cfg_path)], env, logs / "node.log")
+        children["record"] = start([py, "-m", "atb_neck_ros.cli", "record", "-o", str(out),
+                                    *topics], env, logs / "record.log")
+        end = time.monotonic() + 2.0
+        while time.monotonic() < end and not _check_alive(children, logs):
+            time.sleep(0.1)
+        why = _check_alive(children, logs)
+        if why:
+            raise UserError(why.replace("exited early", "exited at start"))
         log(f"replay: playing {bag_path} ({duration:.2f} s of data at rate {rate})")
-        player = start([py, "-m", "atb_neck_ros.cli", "play", str(bag_path), "--rate",
-                        str(rate), "--delay", "1.0"], env, logs / "play.log")
-        procs.append(player)
+        children["play"] = start([py, "-m", "atb_neck_ros.cli", "play", str(bag_path), "--rate",
+                                  str(rate), "--delay", "0.5", "--wait-timeout", "30",
+                                  "--wait-for", *readers], env, logs / "play.log")
         t0 = time.monotonic()
-        while player.poll() is None:
+        while children["play"].poll() is None:
+            why = _check_alive({k: p for k, p in children.items() if k != "play"}, logs)
+            if why:
+                problems.append(why)
+                break
             time.sleep(0.5)
-            el = time.monotonic() - t0
-            log(f"replay: {el:5.1f} s elapsed (bag {duration / rate:.1f} s + start-up)")
-        time.sleep(1.0)
+            log(f"replay: {time.monotonic() - t0:5.1f} s elapsed (bag {duration / rate:.1f} s "
+                f"+ start-up)")
+        if not problems:
+            codes["player"] = children.pop("play").returncode
+            problems += _drain(out, expected, children, logs, log)
     finally:
-        codes = {}
-        for p, name in zip(reversed(procs), ("player", "recorder", "node")[-len(procs):][::-1]):
-            codes[name] = stop(p)
+        for name in ("play", "record", "node"):       # the player, then the recorder, last the node
+            if name in children:
+                codes[{"play": "player", "record": "recorder"}.get(name, name)] = \
+                    stop(children[name], 10.0 if name == "record" else 5.0)
+        signal.signal(signal.SIGTERM, old_term)
+    if recover.damage(out):                          # the recorder was killed: mend the bag
+        rec = recover.reindex(out, log=lambda *_: None)
+        problems.append(f"the recorder did not close {out}; reindexed: {rec.describe()}")
+    got = _recorded(out)
+    counts = {t: {"recorded": got.get(t, 0), "expected": expected.get(t)}
+              for t in list(expected) + [RESIDUAL, DIAGNOSTICS]}
     log(f"replay: stopped children, exit codes {codes}; logs in {logs}")
-    return out, codes
+    return ReplayResult(out, codes, counts, problems)
+
+
+def _drain(out, expected, children, logs, log):
+    """Wait until the recording holds every expected message (or a timeout); problems."""
+    t0 = time.monotonic()
+    last, last_change = None, t0
+    while True:
+        got = _recorded(out)
+        short = {t: n - got.get(t, 0) for t, n in expected.items() if got.get(t, 0) < n}
+        if not short:
+            log(f"replay: recording complete after {time.monotonic() - t0:.1f} s of draining")
+            return []
+        now = time.monotonic()
+        if got != last:
+            last, last_change = got, now
+        why = _check_alive(children, logs)
+        if why:
+            return [why]
+        if now - t0 > DRAIN_TIMEOUT or now - last_change > STALL_TIMEOUT:
+            return [f"gave up waiting after {now - t0:.0f} s: still missing "
+                    + ", ".join(f"{t} {n}" for t, n in short.items())]
+        time.sleep(0.25)
 
 
 def print_summary(s, log=print):
