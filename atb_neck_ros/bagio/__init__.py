@@ -257,6 +257,9 @@ class BagWriter:
             raise UserError(f"{self.path}: already exists; refusing to overwrite")
         self._tmp = None
         work = self.path
+        if self.path.parent.exists() and not self.path.parent.is_dir():
+            raise UserError(f"{self.path}: cannot create the bag ({self.path.parent} is not a "
+                            f"directory)")
         try:
             if atomic:
                 self.path.parent.mkdir(parents=True, exist_ok=True)
