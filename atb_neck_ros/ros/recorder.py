@@ -70,7 +70,7 @@ def record(out, topics=None, all_topics=False, log=print):
             counts[name] = 0
 
             def cb(data, name=name, msgtype=msgtype):
-                writer.write(name, msgtype, node.get_clock().now().nanoseconds, data)
+                writer.write(name, msgtype, time.time_ns(), data)   # receipt, system clock
                 counts[name] += 1
                 state["last_msg"] = time.monotonic()
                 state["dirty"] = True

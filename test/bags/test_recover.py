@@ -108,7 +108,7 @@ def test_truncated_bag_every_command_works_or_one_line(tmp_path, capsys):
                 "compare": ["compare", bag, "--config", CFG, "--json"],
                 "play": ["play", bag, "--rate", "100", "--wait-timeout", "0"],
                 "reindex": ["reindex", bag]}
-        if k in (OFFSETS - 2, OFFSETS - 1):        # the full fits only where data is longest
+        if k == 0:            # the fits (minutes on the whole bag) on the shortest part only
             runs["diagnose"] = ["diagnose", bag, "--config", CFG, "--json"]
             runs["report"] = ["report", bag, "--config", CFG, "-o", tmp_path / f"r{k}.html"]
         outcome = {}
