@@ -37,6 +37,7 @@ OUTPUTS = ("/predicted/head/imu", "/predicted/neck/joint_states", "/predicted/ne
            "/predicted/injury/margin", "/predicted/head/residual")
 KINDS = ("nan", "inf", "huge", "backwards", "duplicate")
 RSS_TARGET_MB = 5.0
+stop_early = [False]
 
 
 def _numbers(m):
@@ -158,6 +159,8 @@ def soak(minutes: float, seed: int = 14, rate_hz: float = 1000.0):
         next_rss = t0
         period_ns = int(round(1e9 / rate_hz))
         for k in range(n):
+            if stop_early[0]:                # SIGINT/SIGTERM: report what ran so far
+                break
             due = t0 + k / rate_hz
             now = time.perf_counter()
             if due > now:
@@ -226,7 +229,7 @@ def report(r) -> bool:
     later = [mb for t, mb in r["rss"] if t >= 1.0]
     growth = (later[-1] - later[0]) if len(later) >= 2 else float("nan")
     nonfinite = sum(r["non_finite"].values())
-    print(f"soak: {r['minutes']:g} min at 1 kHz, {r['sent']} drive samples sent in "
+    print(f"soak: {r['minutes']:g} min of a 1 kHz drive asked, {r['sent']} drive samples sent in "
           f"{r['drive_wall_s']:.1f} s (injected {inj}; publisher held back {r['backpressure']} "
           f"times by a full KEEP_ALL queue); node received {d.get('samples_received')}")
     print(f"crashes: {0 if r['alive_at_end'] and not r['crashed'] else 1} "
@@ -254,7 +257,8 @@ def main():
     if a.collect:
         collect()
         return 0
-    signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+    signal.signal(signal.SIGTERM, lambda *_: stop_early.__setitem__(0, True))
+    signal.signal(signal.SIGINT, lambda *_: stop_early.__setitem__(0, True))
     return 0 if report(soak(a.minutes, a.seed)) else 1
 
 

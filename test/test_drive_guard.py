@@ -1,0 +1,29 @@
+"""The drive checks of the live model (pure functions)."""
+
+import math
+
+from atb_neck_ros import drive_guard as g
+
+
+def test_classify_each_kind():
+    assert g.classify(1.0, 0.0, 0.0, 9.8, None) == g.OK
+    assert g.classify(1.0, math.nan, 0.0, 9.8, 0.5) == g.NON_FINITE
+    assert g.classify(math.inf, 0.0, 0.0, 9.8, 0.5) == g.NON_FINITE
+    assert g.classify(1.0, 0.0, -1e12, 9.8, 0.5) == g.HUGE
+    assert g.classify(1.0, 0.0, 0.0, g.LIMIT * 0.999, 0.5) == g.OK
+    assert g.classify(1.0, 0.0, 0.0, 9.8, 1.0) == g.DUPLICATE
+    assert g.classify(0.9, 0.0, 0.0, 9.8, 1.0) == g.BACKWARDS
+
+
+def test_stepped_count_is_one_per_sample_the_model_steps_on():
+    s = [(0.001, 0, 0, 9.8), (0.001, 0, 0, 9.8),          # duplicate: refused
+         (0.002, math.nan, 0, 9.8), (0.003, 1e9, 0, 0),   # NaN, huge: refused
+         (0.002, 0, 0, 9.8),                              # backwards from 0.001? no: forward
+         (0.0015, 0, 0, 9.8), (0.004, 0, 0, 9.8)]         # backwards (reset, stepped), ok
+    assert g.stepped_count(s) == 4
+
+
+def test_publisher_conflict_names_both():
+    assert g.publisher_conflict("/seat/imu", ["/player"]) is None
+    msg = g.publisher_conflict("/seat/imu", ["/b", "/a"])
+    assert "2 publishers" in msg and "/a, /b" in msg
