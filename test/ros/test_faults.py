@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 
-from test.ros.harness import ROOT, Collector, Procs  # sets the isolated domain first
+from test.ros.harness import ROOT, Collector  # sets the isolated domain first
 
 rclpy = pytest.importorskip("rclpy")
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
@@ -23,21 +23,11 @@ from atb_neck_ros.analysis.runs import run  # noqa: E402
 from atb_neck_ros.bagio import recover  # noqa: E402
 from atb_neck_ros.messages import INPUT_TOPICS, PREDICTED_TOPICS  # noqa: E402
 from atb_neck_ros.ros.replay import expected_counts  # noqa: E402
+from test.ros.test_node import ros  # noqa: E402,F401  (the launch-test fixture)
 
 BAG = ROOT / "bags" / "l7_drop_10g"
 CFG = ROOT / "config" / "l7_slip.yaml"         # drive /chest/imu
 PY = sys.executable
-
-
-@pytest.fixture
-def ros():
-    rclpy.init()
-    node = rclpy.create_node("atb_neck_test_subscriber")
-    procs = Procs()
-    yield node, procs
-    procs.stop_all()
-    node.destroy_node()
-    rclpy.try_shutdown()
 
 
 def _cli(*args, limit_bytes=None, timeout=120):
