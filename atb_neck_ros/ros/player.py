@@ -22,7 +22,9 @@ from ..errors import UserError
 
 PLAY_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                       history=HistoryPolicy.KEEP_LAST)
-ACK_TIMEOUT = 30.0       # s to wait at the end for reliable subscribers to acknowledge
+# s to wait at the end for reliable subscribers to acknowledge: a node on a saturated CPU was
+# 30 s behind (the writer went away unacknowledged and its last 147 samples were lost)
+ACK_TIMEOUT = 600.0
 
 
 

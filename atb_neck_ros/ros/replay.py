@@ -5,7 +5,7 @@ recording must hold per topic: every message of every played topic, and one mess
 predicted topic for each drive sample the node steps on (``drive_guard.stepped_count``). After
 the player has published everything (and its reliable writers are acknowledged), replay waits
 until the recorder's metadata.yaml (refreshed while it records) shows every expected count, or
-``DRAIN_TIMEOUT`` s pass, or ``STALL_TIMEOUT`` s pass without progress; only then it stops the
+``STALL_TIMEOUT`` s pass without progress (at most ``DRAIN_TIMEOUT``); only then it stops the
 recorder, which drains and closes the bag. :class:`ReplayResult` carries per topic the recorded
 and expected counts; a shortfall makes ``exit_code`` 3.
 
@@ -34,7 +34,7 @@ from ..messages import INPUT_TOPICS, PREDICTED_TOPICS
 from . import isolation
 
 RESIDUAL, DIAGNOSTICS = "/predicted/head/residual", "/diagnostics"
-DRAIN_TIMEOUT, STALL_TIMEOUT = 60.0, 15.0
+DRAIN_TIMEOUT, STALL_TIMEOUT = 600.0, 15.0     # s: at most, and without any progress
 EXIT_CHILD_FAILED, EXIT_INCOMPLETE = 1, 3
 
 
