@@ -21,6 +21,7 @@ import yaml
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, \
     QosTime
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.typesys import Stores, get_typestore
 
 from ..errors import UserError
@@ -306,23 +307,37 @@ class BagWriter:
             raise self._disk_error(e, "write failed") from None
 
     def write_metadata(self):
-        """Write metadata.yaml for what is written so far (rosbags' own ``close`` builds it,
-        with a stand-in storage whose close does nothing: the MCAP stays open)."""
-        w, storage = self._w, self._w.storage
-
-        class _StillOpen:
-            path = storage.path
-
-            def close(self, version, metadata):
-                pass
-        w.storage = _StillOpen()
+        """Write metadata.yaml for what is written so far (atomically: temp + rename), in the
+        layout rosbags writes at close. PyYAML's C emitter: rosbags' own (ruamel) took 260 ms
+        here, half a recorder's time at two refreshes a second."""
+        w = self._w
+        count = sum(w.counts.values())
+        start = w.min_timestamp if count else 0
+        duration = max(0, w.max_timestamp - w.min_timestamp) if count else 0
+        name = w.storage.path.name
+        info = {
+            "version": w.version, "storage_identifier": "mcap", "relative_file_paths": [name],
+            "duration": {"nanoseconds": duration},
+            "starting_time": {"nanoseconds_since_epoch": start}, "message_count": count,
+            "topics_with_message_count": [
+                {"topic_metadata": {
+                    "name": c.topic, "type": c.msgtype,
+                    "serialization_format": c.ext.serialization_format,
+                    "offered_qos_profiles": dump_qos_v9(c.ext.offered_qos_profiles),
+                    "type_description_hash": c.digest},
+                 "message_count": w.counts[c.id]} for c in w.connections],
+            "compression_format": "", "compression_mode": "",
+            "files": [{"path": name, "starting_time": {"nanoseconds_since_epoch": start},
+                       "duration": {"nanoseconds": duration}, "message_count": count}],
+            "custom_data": dict(w.custom_data) or None, "ros_distro": "jazzy"}
+        tmp = w.metapath.with_suffix(".yaml.tmp")
         try:
-            w.close()
+            tmp.write_text(yaml.dump({"rosbag2_bagfile_information": info},
+                                     Dumper=getattr(yaml, "CSafeDumper", yaml.SafeDumper),
+                                     default_flow_style=False))
+            tmp.replace(w.metapath)
         except OSError as e:
             raise self._disk_error(e, "cannot write metadata.yaml") from None
-        finally:
-            w.storage = storage
-        _mark_jazzy(w.metapath)
 
     def write(self, topic, msgtype, log_ns: int, msg):
         conn = self.add_topic(topic, msgtype)

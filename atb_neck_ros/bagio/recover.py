@@ -103,7 +103,7 @@ def damage(path) -> str | None:
     closed bag, or not a recording at all: ``read_bag`` says so itself)."""
     path = Path(path)
     if path.is_dir():
-        files = _mcap_files(path)
+        files = sorted(path.glob("*.mcap"))    # no YAML parse: read_bag calls this every time
         if not files:
             return None
         open_ = [f.name for f in files if not _closed(f)]
