@@ -7,6 +7,7 @@ import sys
 import time
 
 from atb_neck_ros.ros import isolation
+from test.ros.test_faults import _alive
 
 
 def test_loopback_by_default_but_the_users_range_wins():
@@ -45,10 +46,3 @@ def test_child_dies_with_its_parent():
         time.sleep(0.1)
     assert not _alive(child)
 
-
-def _alive(pid):
-    try:
-        with open(f"/proc/{pid}/stat") as fh:
-            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return False
