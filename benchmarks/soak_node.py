@@ -214,8 +214,9 @@ def soak(minutes: float, seed: int = 14, rate_hz: float = 1000.0):
         isolation.stop(col)
     out, _ = col.communicate()
     got = json.loads(out.strip().splitlines()[-1])
-    return {"minutes": minutes, "sent": sent, "drive_wall_s": wall, "backpressure": waits[0], "injected": injected, "crashed": crashed,
-            "alive_at_end": alive, "node_exit_code": node_code, "rss": rss, **got}
+    return {"minutes": minutes, "sent": sent, "drive_wall_s": wall, "backpressure": waits[0],
+            "injected": injected, "crashed": crashed, "alive_at_end": alive,
+            "node_exit_code": node_code, "rss": rss, **got}
 
 
 def report(r) -> bool:
