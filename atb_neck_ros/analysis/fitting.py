@@ -132,20 +132,26 @@ class Fit:
                 out.append(f"effects.{name}.{p.name}")
         return out
 
-    def uncertainty(self) -> dict:
-        """1-σ parameter uncertainties (SI) from the Jacobian: cov = s²(JᵀJ)⁻¹."""
-        out = {}
+    def covariance(self) -> np.ndarray | None:
+        """Parameter covariance (SI, in the order of ``free``) from the Jacobian:
+        cov = s²(JᵀJ)⁻¹ with s² = RSS/(n − k), mapped from the [0, 1] fit coordinates."""
         if self.jac is None or self.n <= self.k:
-            return out
+            return None
         J = self.jac
-        s2 = self.rss / (self.n - self.k)
         try:
-            cov = np.linalg.pinv(J.T @ J) * s2
+            cov = np.linalg.pinv(J.T @ J) * (self.rss / (self.n - self.k))
         except np.linalg.LinAlgError:
-            return out
-        for i, (name, p) in enumerate(self.free):
-            out[f"{name}.{p.name}"] = float(np.sqrt(max(cov[i, i], 0.0)) * (p.upper - p.lower))
-        return out
+            return None
+        span = np.array([p.upper - p.lower for _, p in self.free])
+        return cov * np.outer(span, span)
+
+    def uncertainty(self) -> dict:
+        """1-σ parameter uncertainties (SI) from :meth:`covariance`."""
+        cov = self.covariance()
+        if cov is None:
+            return {}
+        return {f"{name}.{p.name}": float(np.sqrt(max(cov[i, i], 0.0)))
+                for i, (name, p) in enumerate(self.free)}
 
 
 def _quasi_random(k, m, seed):

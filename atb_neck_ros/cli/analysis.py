@@ -130,6 +130,8 @@ def cmd_fit(a) -> int:
               + ("  [on a bound]" if f"effects.{name}.{p.name}" in f.on_bound() else ""))
     print(f"residual {np.sqrt(float(r0 @ r0) / problem.n):.2f}× noise -> {f.rms:.2f}× noise"
           + ("" if f.success else f" (did not converge: {f.message})"))
+    if getattr(a, "json_out", None):
+        _write_fit_json(a, cfg, f, free)
     if not improved or not f.success:
         print("fit: no improvement or no convergence; keeping the original config",
               file=sys.stderr)
@@ -138,6 +140,24 @@ def cmd_fit(a) -> int:
     config.dump(cfg.with_spec(f.spec), out, header=f"{cfg.source} refit by atb-neck fit on {a.bag}")
     print(f"fit: wrote {out}", file=sys.stderr)
     return 0
+
+
+def _write_fit_json(a, cfg, f, free) -> None:
+    """FIT.json: the fitted values, parameter names and covariance (SI) — what
+    `atb-neck envelope --from-fit` samples."""
+    from pathlib import Path
+    cov = f.covariance()
+    keys = [f"effects.{name}.{p.name}" for name, p in free]
+    doc = {"format": "atb-neck fit/1", "bag": str(a.bag), "config": cfg.source,
+           "parameters": keys, "units": [p.unit for _, p in free],
+           "values": [float(f.spec.effects[name][p.name]) for name, p in free],
+           "lower": [p.lower for _, p in free], "upper": [p.upper for _, p in free],
+           "covariance": None if cov is None else cov.tolist(),
+           "sigma": None if cov is None else np.sqrt(np.maximum(np.diag(cov), 0.0)).tolist(),
+           "on_bound": f.on_bound(), "residual_rms_over_noise": f.rms, "n": f.n,
+           "success": bool(f.success)}
+    Path(a.json_out).write_text(json.dumps(doc, indent=2) + "\n")
+    print(f"fit: wrote {a.json_out}", file=sys.stderr)
 
 
 def cmd_report(a) -> int:
@@ -196,6 +216,8 @@ def add_commands(sub) -> None:
         if name == "fit":
             s.add_argument("--params", nargs="*", help="e.g. effects.slip_joint.k1")
             s.add_argument("-o", "--output", help="config to write (default: overwrite CFG)")
+            s.add_argument("--json-out", metavar="FIT.json",
+                           help="write fitted values, names and covariance (SI) as JSON")
         if name == "report":
             s.add_argument("-o", "--output", required=True)
             s.add_argument("--ladder", action="store_true")

@@ -27,6 +27,18 @@ class ModelSpec:
     max_step: float = MAX_STEP                       # s
     segments: Segments = L7
 
+    def __post_init__(self):
+        # parameters added to an effect later (optional ones, e.g. a pitch joint's theta0)
+        # take their typical value, so specs written before them mean what they meant
+        filled = {}
+        for name, params in self.effects.items():
+            eff = REGISTRY.get(name)
+            missing = [p for p in eff.params if p.optional and p.name not in params] \
+                if eff is not None and isinstance(params, dict) else []
+            filled[name] = {**params, **{p.name: p.typical for p in missing}} if missing \
+                else params
+        object.__setattr__(self, "effects", filled)
+
     def with_effect(self, name: str, params: dict) -> "ModelSpec":
         eff = dict(self.effects)
         eff[name] = dict(params)

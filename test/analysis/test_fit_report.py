@@ -1,5 +1,6 @@
 """`atb-neck fit` and `atb-neck report` end to end on small cases."""
 
+import json
 import re
 import subprocess
 import sys
@@ -24,13 +25,20 @@ def test_fit_recovers_a_mis_set_stiffness(tmp_path):
     cfg.write_text("atb_neck:\n  ros__parameters:\n    drive_topic: /seat/imu\n    effects:\n"
                    "      slip_joint: {enabled: true, k1: 11383.0, c1: 262.690}\n"
                    "      slip_hardening: {enabled: true, k2: 689476.0}\n")
-    out = tmp_path / "fitted.yaml"
+    out, fit_json = tmp_path / "fitted.yaml", tmp_path / "fit.json"
     p = _cli("fit", HIDDEN / "hidden_none", "--config", cfg, "--params",
-             "effects.slip_joint.k1", "-o", out)
+             "effects.slip_joint.k1", "-o", out, "--json-out", fit_json)
     assert p.returncode == 0, p.stderr
-    assert re.search(r"effects\.slip_joint\.k1 = [0-9.e+]+ ± [0-9.e+]+ \(95 %\) N/m", p.stdout)
+    m = re.search(r"effects\.slip_joint\.k1 = ([0-9.e+]+) ± ([0-9.e+]+) \(95 %\) N/m", p.stdout)
+    assert m
     k1 = config.load(out).spec.effects["slip_joint"]["k1"]
     assert k1 == pytest.approx(8756.34, rel=0.01)
+    # FIT.json (what `atb-neck envelope --from-fit` samples): the same value and covariance
+    doc = json.loads(fit_json.read_text())
+    assert doc["parameters"] == ["effects.slip_joint.k1"] and doc["units"] == ["N/m"]
+    assert doc["values"][0] == pytest.approx(k1, rel=1e-9)
+    assert doc["covariance"][0][0] > 0
+    assert 1.96 * doc["covariance"][0][0] ** 0.5 == pytest.approx(float(m.group(2)), rel=1e-3)
 
 
 def test_fit_never_writes_a_worse_config(tmp_path, monkeypatch, capsys):

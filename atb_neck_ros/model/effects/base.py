@@ -38,6 +38,7 @@ class Param:
     upper: float
     meaning: str
     fit: bool = True      # fitted by default in diagnose/fit (False: not identifiable alone)
+    optional: bool = False  # may be left out of a spec: it then takes its typical value
 
 
 @dataclass(frozen=True)

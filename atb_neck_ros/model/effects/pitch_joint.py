@@ -1,16 +1,23 @@
 """The ATB joint torque law shared by neck_pitch and head_pitch (thesis eqs 4-1..4-4).
 
-T = −sign(θ)·[S1|θ| + stop] − (V1·ω + V2·ω / max(|ω|, V3)),
-stop = 0 for |θ| ≤ S5, else (S2·e² + S3·e³)·(S4 if θ·ω < 0 else 1), e = |θ| − S5.
+With δ = θ − θ0 the deflection from the joint's neutral (resting) angle θ0 (SPEC §8.6):
+T = −sign(δ)·[S1|δ| + stop] − (V1·ω + V2·ω / max(|ω|, V3)),
+stop = 0 for |δ| ≤ S5, else (S2·e² + S3·e³)·(S4 if δ·ω < 0 else 1), e = |δ| − S5.
 S4 is the energy-dissipation factor applied while the joint unloads beyond the stop (eq 4-3).
-The law is discontinuous at θ·ω = 0 beyond the stop: integrate it with a fixed step.
+θ0 = 0 is the thesis's law (the upright reference posture); a flexed (θ0 > 0) or extended
+(θ0 < 0) resting posture shifts the spring and its stops together, as the ATB's joint
+"initial position" input does. The law is discontinuous at δ·ω = 0 beyond the stop: integrate
+it with a fixed step. This function is the single definition of the law (a compiled kernel
+must reproduce it).
 """
 
 from .base import Effect, Param
 
 
-def atb_torque(theta, omega, S1, S2, S3, S4, S5, V1, V2, V3):
-    """ATB joint torque (N·m) for angle θ (rad) and rate ω (rad/s), eqs 4-1..4-4."""
+def atb_torque(theta, omega, S1, S2, S3, S4, S5, V1, V2, V3, theta0=0.0):
+    """ATB joint torque (N·m) for angle θ (rad) and rate ω (rad/s), eqs 4-1..4-4, with the
+    spring and stops measured from the neutral angle θ0 (rad)."""
+    theta = theta - theta0
     a = abs(theta)
     spring = S1 * a
     if a > S5:
@@ -38,6 +45,13 @@ PITCH_PARAMS = (
     Param("V2", "N·m", 0.0, 0.0, 20.0, "Coulomb friction torque"),
     Param("V3", "rad/s", 0.1, 0.01, 10.0, "rate at which full Coulomb friction applies",
           fit=False),
+    # Resting posture, not a property the drop identifies: held unless asked. ±0.5 rad
+    # (±28.6°) spans the head-on-neck ranges of motion Frisch & Cooper used (22.5° flexion,
+    # 18.9° extension; thesis §2) and Freivalds & McCauley's initial angles (±15°), well
+    # inside the neck-on-T1 ranges (61.9° / 61.5°); a neutral angle beyond it would rest the
+    # joint on its own stop. Optional: a config or spec without it means the upright θ0 = 0.
+    Param("theta0", "rad", 0.0, -0.5, 0.5, "neutral (resting) angle, + flexion", fit=False,
+          optional=True),
 )
 
 

@@ -1,0 +1,255 @@
+"""`atb-neck envelope`: the helmet design envelope (SPEC §8.6) over a config's model."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+from ..errors import UserError
+
+
+def _floats(text, what, n=None):
+    try:
+        vals = [float(v) for v in str(text).split(",")]
+    except ValueError:
+        raise UserError(f"{what} {text!r}: expected comma-separated numbers") from None
+    if n is not None and len(vals) != n:
+        raise UserError(f"{what} {text!r}: expected {n} comma-separated numbers")
+    return vals
+
+
+def _check_range(vals, lo, hi, what, unit):
+    for v in vals:
+        if not lo <= v <= hi:
+            raise UserError(f"{what} {v:g} {unit} is outside [{lo:g}, {hi:g}] {unit}")
+
+
+class _Progress:
+    """One stderr line, rewritten on a terminal, every 10 % otherwise."""
+
+    def __init__(self, label):
+        self.label, self.t0, self.last = label, time.perf_counter(), -1
+        self.tty = sys.stderr.isatty()
+
+    def __call__(self, done, total):
+        pct = int(100 * done / total)
+        if not self.tty and pct // 10 == self.last // 10 and done != total:
+            return
+        if self.tty and pct == self.last and done != total:
+            return
+        self.last = pct
+        el = time.perf_counter() - self.t0
+        eta = el / done * (total - done)
+        msg = (f"{self.label}: {done}/{total} runs ({pct} %), {el:.1f} s elapsed, "
+               f"~{eta:.0f} s left")
+        print(("\r" + msg) if self.tty else msg, end="\n" if not self.tty or done == total
+              else "", file=sys.stderr, flush=True)
+
+
+def _write_csv(path, rows, columns):
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(columns)
+        for r in rows:
+            w.writerow([format(r[c], ".10g") if isinstance(r[c], float) else r[c]
+                        for c in columns])
+
+
+def cmd_envelope(a) -> int:
+    from .. import config
+    from ..design import envelope as env
+    from ..design.plots import envelope_figures
+    from ..design.sweep import Sweep, run
+    from ..model.effects import REGISTRY
+    cfg = config.load(a.config)
+    out = Path(a.output)
+    if out.exists() and any(out.iterdir()):
+        raise UserError(f"{out}: exists and is not empty; refusing to overwrite")
+    hm = REGISTRY["helmet_mass"]
+    dm = env.parse_grid(a.mass, "--mass")
+    dx = env.parse_grid(a.cg_x, "--cg-x")
+    dz = env.parse_grid(a.cg_z, "--cg-z")
+    for vals, name, flag in ((dm, "dm", "--mass"), (dx, "dx", "--cg-x"), (dz, "dz", "--cg-z")):
+        p = hm.param(name)
+        _check_range(vals, p.lower, p.upper, flag, p.unit)
+    if not a.safety >= 1.0:
+        raise UserError(f"--safety {a.safety:g}: a safety factor is ≥ 1")
+    base = env.base_spec(cfg.spec)
+    joint = env.posture_joint(base, a.posture_joint)
+    if a.posture is None:
+        posture = [math.degrees(base.effects[joint]["theta0"])] if joint else [0.0]
+    else:
+        posture = env.parse_grid(a.posture, "--posture")
+        if joint is None and any(p != 0.0 for p in posture):
+            raise UserError("--posture: needs neck_pitch or head_pitch enabled in the config "
+                            "(a posture is a pitch joint's resting angle θ0)")
+        _check_range(posture, -math.degrees(0.5), math.degrees(0.5), "--posture", "deg")
+    if bool(a.pulse) == bool(a.drive_bag):
+        raise UserError("give the drives: --pulse PEAK_G[,RISE,FALL] (repeatable) or "
+                        "--drive-bag BAG [--scale G,...]")
+    if a.scale and not a.drive_bag:
+        raise UserError("--scale goes with --drive-bag")
+    if a.pulse:
+        drives = [env.parse_pulse(p) for p in a.pulse]
+    else:
+        topic = a.drive or cfg.drive_topic
+        scales = _floats(a.scale, "--scale") if a.scale else [None]
+        drives = [env.bag_drive(a.drive_bag, topic, s) for s in scales]
+    if len({d.name for d in drives}) != len(drives):
+        raise UserError("the same drive is given twice")
+    helmet = None
+    if a.helmet:
+        helmet = _floats(a.helmet, "--helmet", 3)
+        for v, name in zip(helmet, ("dm", "dx", "dz")):
+            p = hm.param(name)
+            _check_range([v], p.lower, p.upper, f"--helmet {name}", p.unit)
+    fitcov, overrides = None, ()
+    if a.from_fit:
+        try:
+            doc = json.loads(Path(a.from_fit).read_text())
+        except (OSError, ValueError) as e:
+            raise UserError(f"{a.from_fit}: not a readable JSON file ({e})") from None
+        fitcov = env.load_fit(doc, base, a.from_fit)
+        xs = env.sample_params(fitcov.values, fitcov.cov, fitcov.lower, fitcov.upper,
+                               a.samples, a.seed)
+        overrides = tuple(fitcov.overrides(x) for x in xs)
+    cases = env.make_cases(dm, dx, dz, posture, len(drives))
+    if helmet is not None:
+        h_cases = [env.Case(helmet[0], helmet[1], helmet[2], p, d)
+                   for d in range(len(drives)) for p in posture]
+    else:
+        h_cases = []
+    sweep = Sweep(base, cases + h_cases, drives, joint, cfg.tolerance_set, overrides)
+    print(f"envelope: {len(cases)} cases ({len(dm)} masses × {len(dx)} CG-x × {len(dz)} "
+          f"CG-z × {len(posture)} postures × {len(drives)} drives)"
+          + (f" × {1 + len(overrides)} runs (nominal + fit samples)" if overrides else "")
+          + (f" + {len(h_cases)} helmet cases" if h_cases else ""), file=sys.stderr)
+    t0 = time.perf_counter()
+    rows, sample_rows = run(sweep, a.jobs, _Progress("envelope"))
+    elapsed = time.perf_counter() - t0
+    rows, h_rows = rows[:len(cases)], rows[len(cases):]
+    out.mkdir(parents=True, exist_ok=True)
+    _write_csv(out / "cases.csv", rows, env.COLUMNS)
+    lims = env.limits(rows)
+    safe = env.limits(rows, a.safety)
+    for lim, s in zip(lims, safe):
+        lim["with_safety"] = {k: s[k] for k in ("dm_max_grid_kg", "dm_limit_kg",
+                                                "beyond_grid", "limited_by")}
+    doc = {
+        "config": str(a.config), "tolerance_set": cfg.tolerance_set, "safety_factor": a.safety,
+        "posture_joint": joint,
+        "baseline_helmet_mass": cfg.spec.effects.get("helmet_mass"),
+        "grid": {"dm_kg": list(map(float, dm)), "dx_m": list(map(float, dx)),
+                 "dz_m": list(map(float, dz)), "posture_deg": list(map(float, posture))},
+        "drives": [d.describe() for d in drives],
+        "criteria": "every margin >= 0: axial, moment (upper neck, the loaded direction), "
+                    "1 - Nij, DRI; with safety S: every load <= limit / S",
+        "limits": lims, "elapsed_s": round(elapsed, 3),
+    }
+    if fitcov is not None:
+        conf = [env.confidence_row(sr) for sr in sample_rows[:len(cases)]]
+        crow = [{**{c: r[c] for c in env.COLUMNS[:5]}, **c_} for r, c_ in zip(rows, conf)]
+        cols = list(env.COLUMNS[:5]) + [f"{m}_p05" for m in env.MARGINS] + ["n_samples"]
+        _write_csv(out / "confidence.csv", crow, cols)
+        lp = env.limits(crow, 1.0, "u_{}_p95")
+        lps = env.limits(crow, a.safety, "u_{}_p95")
+        for lim, p, ps in zip(lims, lp, lps):
+            lim["p05"] = {k: p[k] for k in ("dm_max_grid_kg", "dm_limit_kg", "beyond_grid",
+                                            "limited_by")}
+            lim["p05_with_safety"] = {k: ps[k] for k in ("dm_max_grid_kg", "dm_limit_kg",
+                                                         "beyond_grid", "limited_by")}
+        doc["confidence"] = {"from_fit": str(a.from_fit), "parameters": list(fitcov.names),
+                             "samples": len(overrides), "seed": a.seed,
+                             "quantile": "5th percentile of each margin over the fit's "
+                                         "multivariate normal, rejected outside the "
+                                         "physiological bounds"}
+    if helmet is not None:
+        hc = []
+        for r in h_rows:
+            worst = max(r[f"u_{c}"] for c in env.CRITERIA)
+            hc.append({**{c: r[c] for c in env.COLUMNS}, "safe": worst <= 1.0,
+                       "safe_with_safety": worst <= 1.0 / a.safety})
+        doc["helmet"] = {"dm_kg": helmet[0], "dx_m": helmet[1], "dz_m": helmet[2],
+                         "cases": hc}
+    prov = {d.provenance for d in drives if d.provenance}
+    if prov:
+        doc["provenance"] = sorted(prov)
+    (out / "envelope.json").write_text(json.dumps(doc, indent=2) + "\n")
+    figs = envelope_figures(rows, lims, out, helmet, a.safety)
+    _print_summary(doc, lims, out, figs, len(cases), elapsed)
+    return 0
+
+
+def _print_summary(doc, lims, out, figs, n, elapsed):
+    print(f"{n} cases in {elapsed:.1f} s; largest added mass with every margin ≥ 0"
+          + (f" (safety {doc['safety_factor']:g} in brackets)" if doc["safety_factor"] != 1
+             else "") + (", 5th percentile after /" if "confidence" in doc else "") + ":")
+
+    def fmt(d):
+        if d["dm_limit_kg"] is None:
+            return "none" + (f" ({d['limited_by']})" if d["limited_by"] else "")
+        return (f"≥ {d['dm_limit_kg']:.2f} kg" if d["beyond_grid"]
+                else f"{d['dm_limit_kg']:.2f} kg ({d['limited_by']})")
+    for lim in lims[:40]:
+        s = fmt(lim)
+        if doc["safety_factor"] != 1:
+            s += f" [{fmt(lim['with_safety'])}]"
+        if "p05" in lim:
+            s += f" / {fmt(lim['p05'])}"
+        print(f"  {lim['drive']:18s} posture {lim['posture_deg']:6.1f} deg  dx "
+              f"{lim['dx_m'] * 100:6.2f} cm  dz {lim['dz_m'] * 100:6.2f} cm: {s}")
+    if len(lims) > 40:
+        print(f"  ... {len(lims) - 40} more in {out / 'envelope.json'}")
+    for h in doc.get("helmet", {}).get("cases", []):
+        print(f"  helmet {h['dm_kg']:g} kg at ({h['dx_m'] * 100:g}, {h['dz_m'] * 100:g}) cm, "
+              f"{h['drive']}, posture {h['posture_deg']:g} deg: peak Nij {h['nij_peak']:.3f} "
+              f"({h['nij_mode']}), axial margin {h['margin_axial_N']:.0f} N: "
+              + ("safe" if h["safe"] else "NOT safe")
+              + ("" if doc["safety_factor"] == 1 else
+                 f", {'safe' if h['safe_with_safety'] else 'not safe'} with safety "
+                 f"{doc['safety_factor']:g}"))
+    for p in doc.get("provenance", []):
+        print(f"note: the drive bag is {p}")
+    print(f"wrote {out / 'cases.csv'}, {out / 'envelope.json'}"
+          + (f", {out / 'confidence.csv'}" if "confidence" in doc else "")
+          + "".join(f", {f}" for f in figs))
+
+
+def add_commands(sub) -> None:
+    s = sub.add_parser("envelope", help="helmet design envelope: safe added mass by CG, "
+                                        "posture and drive")
+    s.add_argument("--config", required=True)
+    s.add_argument("-o", "--output", required=True, help="output directory")
+    s.add_argument("--mass", default="0:3:0.25",
+                   help="added mass grid, kg: A:B:STEP, a value or V1,V2,... (default 0:3:0.25)")
+    s.add_argument("--cg-x", default="0", help="helmet CG forward of the head CG, m (head "
+                                              "frame; default 0)")
+    s.add_argument("--cg-z", default="0", help="helmet CG above the head CG, m (default 0)")
+    s.add_argument("--posture", help="initial head/neck angle grid, deg (+ flexion): the "
+                                     "posture joint's θ0 (default: the config's); write "
+                                     "negative values as --posture=-15,0,15")
+    s.add_argument("--posture-joint", choices=("head_pitch", "neck_pitch"),
+                   help="pitch joint the posture sets (default head_pitch if enabled)")
+    s.add_argument("--pulse", action="append", metavar="PEAK_G[,RISE,FALL]",
+                   help="drop pulse: 1 G, 145 ms free fall, haversine of PEAK_G G (gravity "
+                        "removed), rise/fall s (default the L7 drop's 0.0758, 0.0811); "
+                        "repeatable")
+    s.add_argument("--drive-bag", metavar="BAG", help="drive from a bag (the config's "
+                                                      "drive_topic, or --drive)")
+    s.add_argument("--drive", help="drive topic in --drive-bag")
+    s.add_argument("--scale", metavar="G,...", help="with --drive-bag: scale its pulse to "
+                                                   "these peaks (G, gravity removed)")
+    s.add_argument("--helmet", metavar="DM,DX,DZ", help="a helmet's design point (kg, m, m): "
+                                                       "marked on the plots and checked")
+    s.add_argument("--from-fit", metavar="FIT.json",
+                   help="confidence: sample the parameters of `atb-neck fit --json-out`")
+    s.add_argument("--samples", type=int, default=32, help="fit samples per case (default 32)")
+    s.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
+    s.add_argument("--safety", type=float, default=1.0,
+                   help="safety factor S ≥ 1: loads ≤ limit / S (default 1)")
+    s.add_argument("--jobs", type=int, help="worker processes (default: the machine's cores)")
+    s.set_defaults(func=cmd_envelope)
