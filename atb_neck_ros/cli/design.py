@@ -135,10 +135,7 @@ def cmd_envelope(a) -> int:
     out.mkdir(parents=True, exist_ok=True)
     _write_csv(out / "cases.csv", rows, env.COLUMNS)
     lims = env.limits(rows)
-    safe = env.limits(rows, a.safety)
-    for lim, s in zip(lims, safe):
-        lim["with_safety"] = {k: s[k] for k in ("dm_max_grid_kg", "dm_limit_kg",
-                                                "beyond_grid", "limited_by")}
+    _variants(lims, rows, a.safety, "u_{}", "")
     doc = {
         "config": str(a.config), "tolerance_set": cfg.tolerance_set, "safety_factor": a.safety,
         "posture_joint": joint,
@@ -149,19 +146,16 @@ def cmd_envelope(a) -> int:
         "criteria": "every margin >= 0: axial, moment (upper neck, the loaded direction), "
                     "1 - Nij, DRI; with safety S: every load <= limit / S",
         "limits": lims, "elapsed_s": round(elapsed, 3),
+        # per cases.csv row, in its order: peaks the table's margins do not show
+        "upper_neck": [{k: r[k] for k in ("my_flexion_peak_Nm", "my_extension_peak_Nm",
+                                          "initial_head_pitch_deg")} for r in rows],
     }
     if fitcov is not None:
         conf = [env.confidence_row(sr) for sr in sample_rows[:len(cases)]]
         crow = [{**{c: r[c] for c in env.COLUMNS[:5]}, **c_} for r, c_ in zip(rows, conf)]
         cols = list(env.COLUMNS[:5]) + [f"{m}_p05" for m in env.MARGINS] + ["n_samples"]
         _write_csv(out / "confidence.csv", crow, cols)
-        lp = env.limits(crow, 1.0, "u_{}_p95")
-        lps = env.limits(crow, a.safety, "u_{}_p95")
-        for lim, p, ps in zip(lims, lp, lps):
-            lim["p05"] = {k: p[k] for k in ("dm_max_grid_kg", "dm_limit_kg", "beyond_grid",
-                                            "limited_by")}
-            lim["p05_with_safety"] = {k: ps[k] for k in ("dm_max_grid_kg", "dm_limit_kg",
-                                                         "beyond_grid", "limited_by")}
+        _variants(lims, crow, a.safety, "u_{}_p95", "p05")
         doc["confidence"] = {"from_fit": str(a.from_fit), "parameters": list(fitcov.names),
                              "samples": len(overrides), "seed": a.seed,
                              "quantile": "5th percentile of each margin over the fit's "
@@ -179,9 +173,24 @@ def cmd_envelope(a) -> int:
     if prov:
         doc["provenance"] = sorted(prov)
     (out / "envelope.json").write_text(json.dumps(doc, indent=2) + "\n")
-    figs = envelope_figures(rows, lims, out, helmet, a.safety)
+    figs = envelope_figures(rows, lims, out, helmet, a.safety, doc["drives"])
     _print_summary(doc, lims, out, figs, len(cases), elapsed)
     return 0
+
+
+def _variants(lims, rows, safety, key, prefix):
+    """Add to each limit line the variants: with the safety factor, neck criteria only
+    (without the seat's DRI), both; ``prefix`` "p05" for the fit-sample quantiles."""
+    from ..design import envelope as env
+    keys = ("dm_max_grid_kg", "dm_limit_kg", "beyond_grid", "limited_by")
+    for name, s, crit in (("", 1.0, env.CRITERIA), ("with_safety", safety, env.CRITERIA),
+                          ("neck_only", 1.0, env.NECK),
+                          ("neck_only_with_safety", safety, env.NECK)):
+        label = "_".join(x for x in (prefix, name) if x)
+        if not label:
+            continue
+        for lim, v in zip(lims, env.limits(rows, s, key, crit)):
+            lim[label] = {k: v[k] for k in keys}
 
 
 def _print_summary(doc, lims, out, figs, n, elapsed):
@@ -195,11 +204,14 @@ def _print_summary(doc, lims, out, figs, n, elapsed):
         return (f"≥ {d['dm_limit_kg']:.2f} kg" if d["beyond_grid"]
                 else f"{d['dm_limit_kg']:.2f} kg ({d['limited_by']})")
     for lim in lims[:40]:
-        s = fmt(lim)
+        s, neck = fmt(lim), fmt(lim["neck_only"])
         if doc["safety_factor"] != 1:
             s += f" [{fmt(lim['with_safety'])}]"
+            neck += f" [{fmt(lim['neck_only_with_safety'])}]"
         if "p05" in lim:
             s += f" / {fmt(lim['p05'])}"
+            neck += f" / {fmt(lim['p05_neck_only'])}"
+        s += f"; neck only {neck}"
         print(f"  {lim['drive']:18s} posture {lim['posture_deg']:6.1f} deg  dx "
               f"{lim['dx_m'] * 100:6.2f} cm  dz {lim['dz_m'] * 100:6.2f} cm: {s}")
     if len(lims) > 40:

@@ -46,6 +46,7 @@ COLUMNS = ("dm_kg", "dx_m", "dz_m", "posture_deg", "drive", "head_peak_g", "nij_
            "max_compression_m", "max_head_rotation_deg")          # SPEC §8.6, in this order
 MARGINS = ("margin_axial_N", "margin_moment_Nm", "margin_nij", "margin_dri")
 CRITERIA = ("axial", "moment", "nij", "dri")   # utilisation u_<c> = load / limit; pass: u ≤ 1
+NECK = CRITERIA[:3]     # what the helmet changes (DRI is the seat pulse's, the same for all)
 PITCH_JOINTS = ("head_pitch", "neck_pitch")
 
 # The pulse family of the thesis's drop (the L7 reconstruction's seat): seated 1 G, released,
@@ -269,10 +270,10 @@ def run_case(spec: ModelSpec, case: Case, drive: Drive, tol_name: str) -> dict:
 
 
 # -- limits --------------------------------------------------------------------------------
-def _limit_of(rows: list, safety: float, key: str = "u_{}") -> dict:
+def _limit_of(rows: list, safety: float, key: str, criteria) -> dict:
     """Largest added mass of one (drive, posture, dx, dz) line, rows sorted by dm."""
     allowed = 1.0 / safety
-    util = np.array([[r[key.format(c)] for c in CRITERIA] for r in rows])
+    util = np.array([[r[key.format(c)] for c in criteria] for r in rows])
     worst = util.max(axis=1)
     ok = worst <= allowed
     dms = [r["dm_kg"] for r in rows]
@@ -280,7 +281,7 @@ def _limit_of(rows: list, safety: float, key: str = "u_{}") -> dict:
     out = {"dm_max_grid_kg": dms[n_ok - 1] if n_ok else None, "beyond_grid": bool(ok.all()),
            "limited_by": None, "dm_limit_kg": None}
     if n_ok < len(ok):
-        out["limited_by"] = CRITERIA[int(np.argmax(util[n_ok]))]
+        out["limited_by"] = criteria[int(np.argmax(util[n_ok]))]
         if n_ok:
             # linear zero crossing of the worst utilisation between the last pass and first fail
             a, b = worst[n_ok - 1], worst[n_ok]
@@ -292,11 +293,12 @@ def _limit_of(rows: list, safety: float, key: str = "u_{}") -> dict:
     return out
 
 
-def limits(rows: list, safety: float = 1.0, key: str = "u_{}") -> list:
+def limits(rows: list, safety: float = 1.0, key: str = "u_{}", criteria=CRITERIA) -> list:
     """Per drive, posture and CG offset: the largest added mass (grid value, and the linear
     interpolation to the limiting criterion) with every margin ≥ 0 (``safety`` = 1) or every
     load ≤ limit / ``safety``. None when even the lightest mass fails; ``beyond_grid`` when the
-    heaviest passes. ``key`` names the utilisation columns (e.g. the 95th percentiles)."""
+    heaviest passes. ``key`` names the utilisation columns (e.g. the 95th percentiles);
+    ``criteria`` which margins count (:data:`NECK`: the helmet-dependent ones)."""
     groups: dict = {}
     for r in rows:
         groups.setdefault((r["drive"], r["posture_deg"], r["dx_m"], r["dz_m"]), []).append(r)
@@ -304,7 +306,7 @@ def limits(rows: list, safety: float = 1.0, key: str = "u_{}") -> list:
     for (drive, posture, dx, dz), g in groups.items():
         g = sorted(g, key=lambda r: r["dm_kg"])
         out.append({"drive": drive, "posture_deg": posture, "dx_m": dx, "dz_m": dz,
-                    **_limit_of(g, safety, key)})
+                    **_limit_of(g, safety, key, criteria)})
     return out
 
 

@@ -9,6 +9,11 @@ from pathlib import Path
 import numpy as np
 
 
+LINES = ((None, "-", "every margin ≥ 0"), ("with_safety", "--", "every margin, safety {safety:g}"),
+         ("neck_only", ":", "neck margins ≥ 0 (no DRI)"),
+         ("neck_only_with_safety", "-.", "neck margins, safety {safety:g}"))
+
+
 def _grid(rows, key):
     dx = sorted({r["dx_m"] for r in rows})
     dm = sorted({r["dm_kg"] for r in rows})
@@ -27,7 +32,7 @@ def _limit_line(lims, drive, posture, dz, which):
     return x, y
 
 
-def envelope_figures(rows, lims, out_dir, helmet=None, safety=1.0) -> list:
+def envelope_figures(rows, lims, out_dir, helmet=None, safety=1.0, drives_doc=()) -> list:
     """One PNG per (posture, dz) slice; returns the paths written ([] if the grid has fewer
     than 2 masses or 2 CG-x values: nothing to contour)."""
     import matplotlib
@@ -55,25 +60,29 @@ def envelope_figures(rows, lims, out_dir, helmet=None, safety=1.0) -> list:
                 if np.nanmin(z) < level < np.nanmax(z):
                     ax.contour(dx * 100, dm, z, levels=[level], colors="w", linewidths=1.0,
                                linestyles=":")
-                for which, style, lab in ((None, "-", "limit: every margin ≥ 0"),
-                                          ("with_safety", "--", f"limit, safety {safety:g}")):
-                    if which and safety == 1.0:
+                for which, style, lab in LINES:
+                    if "safety" in (which or "") and safety == 1.0:
                         continue
                     x, y = _limit_line(lims, drive, posture, dz, which)
-                    ax.plot(x * 100, y, "k" + style, lw=1.6, label=lab)
+                    if np.isfinite(y).any():
+                        ax.plot(x * 100, y, "k" + style, lw=1.6,
+                                label=lab.format(safety=safety))
                 if helmet is not None:
                     ax.plot(helmet[1] * 100, helmet[0], "r*", ms=12,
                             label=f"helmet {helmet[0]:g} kg, dz {helmet[2] * 100:g} cm")
                 ax.set_ylim(dm.min(), dm.max())
                 if i == 0:
-                    ax.set_title(drive, fontsize=9)
+                    dri = next((d["dri"] for d in drives_doc if d["name"] == drive), None)
+                    ax.set_title(drive + ("" if dri is None else f" (DRI {dri:.1f})"),
+                                 fontsize=9)
                 if i == 1:
                     ax.set_xlabel("helmet CG forward of head CG, dx (cm)")
                 if j == 0:
                     ax.set_ylabel("added mass (kg)")
-        axes[0, 0].legend(fontsize=7, loc="upper right")
-        fig.suptitle(f"helmet envelope: posture {posture:g}°, dz {dz * 100:g} cm "
-                     "(black: largest safe mass; above it a margin is exceeded)", fontsize=9)
+        axes[0, 0].legend(fontsize=6, loc="upper right")
+        fig.suptitle(f"helmet envelope: posture {posture:g}°, dz {dz * 100:g} cm (black: "
+                     "largest safe mass, above it a margin is exceeded; white: Nij = 1, "
+                     "axial margin 0)", fontsize=8)
         fig.tight_layout()
         name = "envelope.png" if len(slices) == 1 else \
             f"envelope_posture{posture:g}deg_dz{dz * 100:g}cm.png"
