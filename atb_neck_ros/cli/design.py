@@ -78,6 +78,8 @@ def cmd_envelope(a) -> int:
         _check_range(vals, p.lower, p.upper, flag, p.unit)
     if not a.safety >= 1.0:
         raise UserError(f"--safety {a.safety:g}: a safety factor is ≥ 1")
+    if a.samples < 2 or (a.jobs is not None and a.jobs < 1):
+        raise UserError("--samples needs ≥ 2 draws and --jobs ≥ 1 worker")
     base = env.base_spec(cfg.spec)
     joint = env.posture_joint(base, a.posture_joint)
     if a.posture is None:
