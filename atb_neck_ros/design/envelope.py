@@ -134,11 +134,12 @@ def parse_pulse(text: str) -> Drive:
     return pulse_drive(*vals)
 
 
-def scale_pulse(t, f, seat_fz, peak_g):
-    """Scale a recorded pulse to ``peak_g`` G (gravity removed): the seat's z specific force
-    above 1 G, and the x axis, multiplied by peak_g / (its peak − 1 G); seated and free-fall
-    parts (≤ 1 G) unchanged, so the record stays continuous. Returns (f, seat_fz)."""
-    peak = float(seat_fz.max() / G - 1.0)
+def scale_pulse(f, seat_fz, peak_g):
+    """Scale a recorded pulse to ``peak_g`` G (gravity removed): the z specific force above
+    1 G, and the x axis, multiplied by k = peak_g / (the seat's peak − 1 G); seated and
+    free-fall parts (≤ 1 G) unchanged, so the record stays continuous.
+    ``f`` N×3 (the drive) and ``seat_fz`` (the seat's z) → (scaled f, scaled seat_fz)."""
+    peak = float(np.max(seat_fz) / G - 1.0)
     if not peak > 0.5:
         raise UserError(f"--scale: the bag's seat pulse peaks at {peak:.2f} G above 1 G; "
                         "nothing to scale")
@@ -167,12 +168,7 @@ def bag_drive(path, topic: str, scale_g: float | None = None) -> Drive:
     if scale_g is not None:
         if not 0 < scale_g <= 60:
             raise UserError(f"--scale {scale_g:g}: peak must be in (0, 60] G")
-        if seat is s:
-            f, sz = scale_pulse(t, f, sz, scale_g)
-        else:
-            f = scale_pulse(t, f, sz, scale_g)[0]     # the drive scaled by the seat's factor
-            f_seat = np.c_[np.zeros_like(sz), np.zeros_like(sz), sz]
-            sz = scale_pulse(st, f_seat, sz, scale_g)[1]
+        f, sz = scale_pulse(f, sz, scale_g)      # the drive by the seat's factor
         name += f"_x{scale_g:g}G"
     return Drive(name, t, f, dri(st, sz)[0], float(sz.max() / G - 1.0), str(path),
                  bag.custom.get("provenance"))

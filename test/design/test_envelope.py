@@ -59,6 +59,19 @@ def test_pulse_family_is_the_drop(pulse10):
     assert pulse10.peak_g == pytest.approx(10.0, abs=0.01)
 
 
+def test_drive_bag_scaled_to_a_peak():
+    """--scale: the pulse above 1 G scaled to the asked peak, seated and free fall untouched."""
+    bag = ROOT / "bags" / "l7_drop_10g"
+    raw, scaled = env.bag_drive(bag, "/seat/imu"), env.bag_drive(bag, "/seat/imu", 12.0)
+    assert raw.name == "l7_drop_10g" and scaled.name == "l7_drop_10g_x12G"
+    assert scaled.peak_g == pytest.approx(12.0, rel=1e-12)
+    low = raw.f[:, 2] <= G
+    assert np.array_equal(scaled.f[low, 2], raw.f[low, 2])
+    k = 12.0 / raw.peak_g
+    assert np.allclose(scaled.f[~low, 2] - G, k * (raw.f[~low, 2] - G), rtol=1e-12)
+    assert scaled.dri > raw.dri
+
+
 def test_a_case_is_a_direct_simulate_of_the_same_config(tmp_path, fitted, pulse10):
     """The envelope's row for one case = simulate on a config file holding the same helmet
     and posture, with the criteria computed here from the SPEC §5 formulas."""
@@ -171,18 +184,44 @@ def test_existing_helmet_is_folded_into_the_head(fitted, pulse10):
 def test_envelope_command(tmp_path):
     """The README's command: files, the SPEC §8.6 columns exactly, limits, the helmet."""
     out = tmp_path / "envelope"
-    p = _cli("envelope", "--config", "config/l7_fitted.yaml", "-o", out, "--mass", "0:3:1",
-             "--cg-x", "0:0.06:0.03", "--pulse", "10", "--pulse", "12",
+    p = _cli("envelope", "--config", "config/l7_fitted.yaml", "-o", out, "--mass", "0:3:0.5",
+             "--cg-x=-0.05:0.15:0.05", "--pulse", "10", "--pulse", "20", "--pulse", "30",
              "--helmet", "1.2,0.03,0.02", "--safety", "1.5")
     assert p.returncode == 0, p.stderr[-2000:]
     with open(out / "cases.csv") as fh:
         table = list(csv.reader(fh))
-    assert tuple(table[0]) == env.COLUMNS and len(table) == 1 + 4 * 3 * 2
+    assert tuple(table[0]) == env.COLUMNS and len(table) == 1 + 7 * 5 * 3
     doc = json.loads((out / "envelope.json").read_text())
-    assert len(doc["limits"]) == 2 * 3 and doc["safety_factor"] == 1.5
-    assert {lim["drive"] for lim in doc["limits"]} == {"pulse_10G", "pulse_12G"}
-    assert len(doc["helmet"]["cases"]) == 2 and (out / "envelope.png").stat().st_size > 5000
+    assert len(doc["limits"]) == 3 * 5 and doc["safety_factor"] == 1.5
+    assert {lim["drive"] for lim in doc["limits"]} == {"pulse_10G", "pulse_20G", "pulse_30G"}
+    for lim in doc["limits"]:       # fewer criteria or a smaller factor never allow less mass
+        for strict, loose in (("with_safety", None), ("neck_only_with_safety", "neck_only"),
+                              (None, "neck_only")):
+            a = (lim[strict] if strict else lim)["dm_limit_kg"]
+            b = (lim[loose] if loose else lim)["dm_limit_kg"]
+            assert a is None or (b is not None and a <= b + 1e-12)
+    assert len(doc["helmet"]["cases"]) == 3 and (out / "envelope.png").stat().st_size > 5000
     assert "runs (100 %)" in p.stderr
+
+
+def test_factorial_command(tmp_path):
+    """The README's Freivalds & McCauley factorial on the L7 drop (a reconstruction)."""
+    out = tmp_path / "factorial"
+    p = _cli("envelope", "--config", "config/l7_fitted.yaml", "-o", out, "--mass",
+             "0,1.36,2.73", "--cg-x", "0,0.0254,0.0508", "--posture=-15,0,15", "--drive-bag",
+             "bags/l7_drop_10g")
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert "reconstructed from published peak values" in p.stdout
+    with open(out / "cases.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 27 and {r["drive"] for r in rows} == {"l7_drop_10g"}
+    doc = json.loads((out / "envelope.json").read_text())
+    assert doc["posture_joint"] == "head_pitch" and len(doc["upper_neck"]) == 27
+    # no added mass, no offset to speak of: the three CG offsets of 0 kg are one case
+    for post in ("-15", "0", "15"):
+        zero = [tuple(v for k, v in r.items() if k != "dx_m") for r in rows
+                if r["dm_kg"] == "0" and r["posture_deg"] == post]
+        assert len(zero) == 3 and len(set(zero)) == 1
 
 
 def test_envelope_confidence_from_a_fit_file(tmp_path):
@@ -192,7 +231,7 @@ def test_envelope_confidence_from_a_fit_file(tmp_path):
                                "covariance": [[4.0, 0.0], [0.0, 0.25]]}))
     out = tmp_path / "env"
     p = _cli("envelope", "--config", FITTED, "-o", out, "--mass", "0,2", "--cg-x", "0.05",
-             "--pulse", "10", "--from-fit", fit, "--samples", "8", "--jobs", "1")
+             "--pulse", "10", "--from-fit", fit, "--samples", "8")
     assert p.returncode == 0, p.stderr[-2000:]
     with open(out / "confidence.csv") as fh:
         conf = list(csv.DictReader(fh))
