@@ -33,5 +33,7 @@ setup(
             "head_neck_node = atb_neck_ros.ros.node:main",
             "atb-neck = atb_neck_ros.cli:main",
         ],
+        # launch-test-style fixtures for users' own tests (atb_neck_ros/testing)
+        "pytest11": ["atb_neck_ros = atb_neck_ros.testing.plugin"],
     },
 )

@@ -21,3 +21,8 @@ def haversine_drive(peak_g=11.26, dur=0.16, t_start=0.1, t_end=0.6, dt=1e-3, sea
 @pytest.fixture
 def slip_effects():
     return {k: dict(v) for k, v in SLIP.items()}
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "readme(command, ...): the README command(s) this test "
+                            "exercises in the form the README shows (test/test_readme.py)")

@@ -26,6 +26,7 @@ def drive_bag(tmp_path):
     return path, t, f
 
 
+@pytest.mark.readme("atb-neck simulate")
 def test_simulate_writes_predicted_topics_and_json(drive_bag, tmp_path):
     path, t, f = drive_bag
     out = tmp_path / "out"

@@ -1,9 +1,5 @@
 """`atb-neck play | record | replay | run`: the ROS processes (no physics here)."""
 
-from pathlib import Path
-
-
-
 def cmd_play(a) -> int:
     from ..ros import player
     return player.main(a)
@@ -19,11 +15,21 @@ def cmd_record(a) -> int:
 
 def cmd_replay(a) -> int:
     import json
-    from .. import bagio
-    from ..ros.replay import print_summary, replay, summarize_recording
-    out, codes = replay(a.bag, a.config, a.output, a.rate)
-    src = bagio.read_bag(a.bag)
+    from .. import bagio, config
+    from ..analysis.replay_summary import summarize_recording
+    from ..ros.replay import replay
+    from . import format as fmt
+    src, cfg = bagio.read_bag(a.bag), config.load(a.config)
+    if not a.json:
+        print("\n".join(fmt.replay_header(a.bag, src, a.config, cfg, a.output)), flush=True)
+    progress = fmt.Progress("replay: node running") if not a.json else None
+    try:
+        out, codes = replay(a.bag, a.config, a.output, a.rate, progress=progress)
+    finally:
+        if progress is not None:
+            progress.done()
     s = summarize_recording(out, src.t_zero)
+    s["drive_topic"], s["samples_drive"] = cfg.drive_topic, len(src.get(cfg.drive_topic))
     s["time_reference"] = "impact" if src.t_zero is not None else "first sample"
     s["exit_codes"] = codes
     if src.custom.get("provenance"):
@@ -31,7 +37,7 @@ def cmd_replay(a) -> int:
     if a.json:
         print(json.dumps(s, indent=2))
     else:
-        print_summary(s)
+        print("\n".join(["", *fmt.replay_table(s), *fmt.replay_next(s, a.bag, a.config)]))
     return 0 if all(c == 0 for c in codes.values()) else 1
 
 

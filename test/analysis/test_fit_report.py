@@ -18,6 +18,7 @@ def _cli(*args):
                           capture_output=True, text=True, cwd=ROOT, timeout=600)
 
 
+@pytest.mark.readme("atb-neck fit")
 def test_fit_recovers_a_mis_set_stiffness(tmp_path):
     """hidden_none is l7_slip exactly: start k1 30 % high, refit it, get the thesis value."""
     cfg = tmp_path / "off.yaml"
@@ -56,6 +57,7 @@ def test_fit_never_writes_a_worse_config(tmp_path, monkeypatch, capsys):
     assert cfg.read_text() == before
 
 
+@pytest.mark.readme("atb-neck report")
 def test_report_is_one_self_contained_html(tmp_path):
     out = tmp_path / "r.html"
     p = _cli("report", ROOT / "bags" / "l7_drop_10g", "--config", ROOT / "config/l7_slip.yaml",

@@ -37,6 +37,7 @@ def _cli(*args):
 
 
 @pytest.mark.parametrize("name", [n for n, v in _truth().items() if v["effect"]])
+@pytest.mark.readme("atb-neck diagnose")
 def test_hidden_effect_named_high_and_error_falls(name, tmp_path):
     out_cfg = tmp_path / "fitted.yaml"
     p = _cli("diagnose", HIDDEN / name, "--config", L7_SLIP, "--drive", "/seat/imu", "--json",

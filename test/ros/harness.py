@@ -1,62 +1,25 @@
-"""Launch-test style harness: real node processes on an isolated DDS domain on loopback,
-a test subscriber in this process, and every started process stopped by pid (SIGINT, then
-SIGKILL after a timeout)."""
+"""Launch-test style harness for our ROS tests: thin re-exports of the shipped pytest plugin's
+helpers (``atb_neck_ros.testing``), kept so tests importing these names keep working.
+
+Importing it puts this process on the isolated domain (``DOMAIN``, loopback only) before any
+rclpy context is created; ``Procs`` starts children in the repository root.
+"""
 
 import os
-import signal
-import subprocess
-import sys
-import time
+from pathlib import Path
 
-ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
-DOMAIN = 120 + os.getpid() % 80
-os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-os.environ["ROS_DOMAIN_ID"] = str(DOMAIN)
+from atb_neck_ros import testing
+from atb_neck_ros.testing import Collector, Domain
 
+ROOT = Path(__file__).resolve().parents[2]
+DOMAIN = testing.pick_domain()
+os.environ.update(Domain(DOMAIN).env)
 
-class Procs:
-    def __init__(self):
-        self.procs = []
-
-    def start(self, *args):
-        p = subprocess.Popen([sys.executable, *map(str, args)], cwd=ROOT, env=dict(os.environ),
-                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                             start_new_session=True)
-        self.procs.append(p)
-        return p
-
-    def sigint(self, p, timeout=2.0):
-        """SIGINT and the exit code, or None if it did not stop within ``timeout`` s."""
-        p.send_signal(signal.SIGINT)
-        try:
-            return p.wait(timeout)
-        except subprocess.TimeoutExpired:
-            return None
-
-    def stop_all(self):
-        for p in self.procs:
-            if p.poll() is None:
-                p.send_signal(signal.SIGINT)
-                try:
-                    p.wait(3)
-                except subprocess.TimeoutExpired:
-                    p.kill()
-                    p.wait()
+__all__ = ["ROOT", "DOMAIN", "Procs", "Collector"]
 
 
-class Collector:
-    """Test subscriber: collects messages per topic (reliable QoS, depth 5000)."""
+class Procs(testing.Procs):
+    """:class:`atb_neck_ros.testing.Procs` with the repository root as working directory."""
 
-    def __init__(self, node, topics):
-        from rclpy.qos import QoSProfile, ReliabilityPolicy
-        self.node, self.msgs = node, {t: [] for t in topics}
-        qos = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE)
-        for topic, cls in topics.items():
-            node.create_subscription(cls, topic, lambda m, t=topic: self.msgs[t].append(m), qos)
-
-    def spin_until(self, cond, timeout):
-        import rclpy
-        end = time.monotonic() + timeout
-        while time.monotonic() < end and not cond():
-            rclpy.spin_once(self.node, timeout_sec=0.05)
-        return cond()
+    def __init__(self, env=None):
+        super().__init__(env=env, cwd=ROOT)

@@ -144,6 +144,7 @@ def test_live_parameter_change_refused_and_accepted(ros):
     assert procs.sigint(nd, 2.0) == 0
 
 
+@pytest.mark.readme("atb-neck replay")
 def test_replay_end_to_end(tmp_path):
     import subprocess
     import sys

@@ -14,6 +14,8 @@ from atb_neck_ros import bagio  # noqa: E402
 BAG = ROOT / "bags" / "l7_drop_10g"
 
 
+@pytest.mark.readme("atb-neck play")
+@pytest.mark.readme("atb-neck record")
 def test_play_options_into_recorder(tmp_path):
     procs = Procs()
     out = tmp_path / "rec"
