@@ -13,6 +13,7 @@ from ..model import G
 from .channels import channels, display
 from .compare import compare
 from .diagnosis import diagnose
+from .filters import DEFAULT_CFC, cfc_filter
 
 CSS = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}"
        "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;"
@@ -29,34 +30,55 @@ def _png(fig) -> str:
             + "'/>")
 
 
-def _plot_channels(r, cmp_):
+def _filter_label(cfc):
+    return f"SAE J211 CFC {cfc:g}" if cfc else "unfiltered"
+
+
+def channel_curves(r, cfc=DEFAULT_CFC) -> dict:
+    """What the channel plots draw, in display units (G, deg/s, in): per channel ``t_ms``
+    (from the time reference), ``measured``, ``predicted`` and ``residual`` after SAE J211
+    CFC ``cfc`` (the curves the metrics score), and ``measured_raw`` (drawn lighter)."""
+    out = {}
+    for name, ch in channels(r).items():
+        m, unit = display(name, cfc_filter(ch.measured, ch.t, cfc))
+        out[name] = {"unit": unit, "t_ms": (ch.t - r.t_ref) * 1e3, "measured": m,
+                     "predicted": display(name, cfc_filter(ch.predicted, ch.t, cfc))[0],
+                     "residual": display(name, cfc_filter(ch.residual, ch.t, cfc))[0],
+                     "measured_raw": display(name, ch.measured)[0]}
+    return out
+
+
+def channel_figure(name, c, windows, ref_label, cfc=DEFAULT_CFC):
+    """One channel: raw measured (light), filtered measured and predicted; filtered residual
+    below; failure windows shaded."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    chs = channels(r)
-    imgs = []
-    for name, ch in chs.items():
-        fig, (ax, ax2) = plt.subplots(2, 1, figsize=(10, 4.6), sharex=True,
-                                      gridspec_kw={"height_ratios": [3, 1.3]})
-        t_ms = (ch.t - r.t_ref) * 1e3
-        m, u = display(name, ch.measured)
-        p, _ = display(name, ch.predicted)
-        ax.plot(t_ms, m, lw=0.8, color="k", label="measured")
-        ax.plot(t_ms, p, lw=1.2, color="C3", label="predicted")
-        res, _ = display(name, ch.residual)
-        ax2.plot(t_ms, res, lw=0.8, color="C0")
-        for w in cmp_["failure_windows"]:
-            if w["channel"] == name:
-                for a_ in (ax, ax2):
-                    a_.axvspan(w["t_start"], w["t_end"], color="C1", alpha=0.15, lw=0)
-        ax.set_ylabel(f"{name} [{u}]")
-        ax2.set_ylabel(f"residual [{u}]")
-        ax2.set_xlabel(f"time from {r.ref_label} [ms]")
-        ax.set_xlim(-150, 400)
-        ax.legend(loc="upper right")
-        ax.set_title(f"{name}: measured vs predicted (shaded: failure windows)")
-        imgs.append(_png(fig))
-    return imgs
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(10, 4.6), sharex=True,
+                                  gridspec_kw={"height_ratios": [3, 1.3]})
+    f = _filter_label(cfc)
+    t_ms, u = c["t_ms"], c["unit"]
+    ax.plot(t_ms, c["measured_raw"], lw=0.5, color="0.6", alpha=0.5, label="measured, raw")
+    ax.plot(t_ms, c["measured"], lw=0.9, color="k", label=f"measured ({f})")
+    ax.plot(t_ms, c["predicted"], lw=1.2, color="C3", label=f"predicted ({f})")
+    ax2.plot(t_ms, c["residual"], lw=0.8, color="C0", label=f"residual ({f})")
+    for w in windows:
+        if w["channel"] == name:
+            for a_ in (ax, ax2):
+                a_.axvspan(w["t_start"], w["t_end"], color="C1", alpha=0.15, lw=0)
+    ax.set_ylabel(f"{name} [{u}]")
+    ax2.set_ylabel(f"residual [{u}]")
+    ax2.set_xlabel(f"time from {ref_label} [ms]")
+    ax.set_xlim(-150, 400)
+    ax.legend(loc="upper right")
+    ax.set_title(f"{name}: measured vs predicted, {f} (shaded: failure windows)")
+    return fig
+
+
+def _plot_channels(r, cmp_):
+    cfc = cmp_["filter"]["sae_j211_cfc"]
+    return [_png(channel_figure(name, c, cmp_["failure_windows"], r.ref_label, cfc))
+            for name, c in channel_curves(r, cfc).items()]
 
 
 def _plot_injury(r):
@@ -144,7 +166,8 @@ def write_report(r, out, ladder: bool = False, progress=None) -> Path:
              f"<style>{CSS}</style></head><body><h1>Head/neck model vs test</h1>",
              f"<p>bag <code>{html.escape(str(r.bag.path))}</code>, config "
              f"<code>{html.escape(r.cfg.source)}</code>, drive <code>{r.drive_topic}</code>; "
-             f"time from {r.ref_label}; curves SAE J211 CFC 60.</p>"]
+             f"time from {r.ref_label}; curves {_filter_label(cmp_['filter']['sae_j211_cfc'])} "
+             f"(raw measured samples drawn lighter).</p>"]
     if r.reconstruction:
         parts.append(f"<p class='note'>This bag is {html.escape(r.reconstruction)}.</p>")
     parts.append("<h2>Metrics</h2>" + _table(cmp_))

@@ -33,7 +33,7 @@ def test_run_starts_the_node_with_the_params_file(ros_domain, ros_node, tmp_path
         rclpy.spin_until_future_complete(ros_node, fut, executor=ex, timeout_sec=10)
         assert fut.result().values[0].string_value == "/chest/imu"     # l7_slip's, not default
         p.send_signal(signal.SIGINT)
-        assert p.wait(5) == 0
+        assert p.wait(5) == 0, log.read_text()[-2000:]
     finally:
         if p.poll() is None:
             p.kill()

@@ -36,8 +36,9 @@ def test_colcon_build_and_run(tmp_path):
     rclpy.init()
     node = rclpy.create_node("atb_neck_colcon_probe")
     try:
-        os.environ["PYTHONPATH"] = f"{site}:{os.environ.get('PYTHONPATH', '')}"
-        proc = subprocess.Popen([str(exe)], cwd=tmp_path, env=dict(os.environ),
+        # the colcon install's site-packages for this child only (not for later tests)
+        run_env = dict(os.environ, PYTHONPATH=f"{site}:{os.environ.get('PYTHONPATH', '')}")
+        proc = subprocess.Popen([str(exe)], cwd=tmp_path, env=run_env,
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                                 start_new_session=True)
         procs.procs.append(proc)
