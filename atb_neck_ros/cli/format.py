@@ -30,7 +30,8 @@ def table(rows, header=None, indent="  ") -> list[str]:
 
 class Progress:
     """``progress(elapsed_s, expected_s)``: one line refreshed in place on a TTY; piped, a line
-    every ``every_s`` of elapsed time. ``done()`` ends the line."""
+    every ``every_s`` of elapsed time. ``log(msg)`` prints a line below it; ``done()`` ends
+    the line."""
 
     def __init__(self, label, stream=None, every_s=2.0):
         self.label, self.stream, self.every = label, stream or sys.stdout, every_s
@@ -47,10 +48,15 @@ class Progress:
             self.next = elapsed + self.every
         self.used = True
 
+    def log(self, msg):
+        self.done()
+        print(msg, file=self.stream, flush=True)
+
     def done(self):
         if self.tty and self.used:
             self.stream.write("\n")
             self.stream.flush()
+        self.used = False
 
 
 def replay_header(bag_path, bag, cfg_path, cfg, out) -> list[str]:
@@ -93,6 +99,13 @@ def replay_table(s) -> list[str]:
     if "samples_drive" in s:
         rows.append(("node outputs", f"{s['samples_predicted']} predicted samples",
                      f"one per drive sample: {s['samples_drive']} on {s['drive_topic']} in the bag"))
+    rec = {t: c for t, c in (s.get("recorded") or {}).items() if c.get("expected") is not None}
+    if rec:                  # per-topic recorded/expected counts, when the replay reports them
+        short = [f"{t} {c['recorded']} of {c['expected']}" for t, c in rec.items()
+                 if c["recorded"] < c["expected"]]
+        rows.append(("recording", "INCOMPLETE" if short else "complete",
+                     "; ".join(short) if short else f"every expected message on {len(rec)} "
+                     "topics"))
     rows.append(("max neck compression (slip)",
                  f"{s['max_compression_in']:.3f} in ({s['max_compression_mm']:.1f} mm) at "
                  f"{s['max_compression_t_ms']:.0f} ms", ""))

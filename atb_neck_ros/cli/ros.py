@@ -15,6 +15,7 @@ def cmd_record(a) -> int:
 
 def cmd_replay(a) -> int:
     import json
+    import sys
     from .. import bagio, config
     from ..analysis.replay_summary import summarize_recording
     from ..ros.replay import replay
@@ -22,9 +23,11 @@ def cmd_replay(a) -> int:
     src, cfg = bagio.read_bag(a.bag), config.load(a.config)
     if not a.json:
         print("\n".join(fmt.replay_header(a.bag, src, a.config, cfg, a.output)), flush=True)
-    progress = fmt.Progress("replay: node running") if not a.json else None
+    progress = None if a.json else fmt.Progress("replay: node running")
+    # with --json, stdout is the JSON alone: the replay's own lines go to stderr
+    log = progress.log if progress else (lambda m: print(m, file=sys.stderr, flush=True))
     try:
-        out, codes = replay(a.bag, a.config, a.output, a.rate, progress=progress)
+        out, codes = replay(a.bag, a.config, a.output, a.rate, log=log, progress=progress)
     finally:
         if progress is not None:
             progress.done()

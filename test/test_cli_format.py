@@ -1,0 +1,60 @@
+"""The text layer of the CLI (atb_neck_ros/cli/format.py): aligned tables and a progress line
+that refreshes in place on a terminal and prints a few plain lines when piped."""
+
+import io
+
+from atb_neck_ros.cli.format import Progress, table
+
+
+class _Stream(io.StringIO):
+    def __init__(self, tty):
+        super().__init__()
+        self._tty = tty
+
+    def isatty(self):
+        return self._tty
+
+
+def test_table_aligns_columns_under_a_rule():
+    lines = table([("a", "1 G"), ("longer", "22 G")], header=("quantity", "value"))
+    assert lines[0].index("value") == lines[2].index("1 G") == lines[3].index("22 G")
+    assert set(lines[1].strip()) <= {"─", " "}
+
+
+def test_progress_on_a_terminal_rewrites_one_line():
+    s = _Stream(tty=True)
+    p = Progress("replay", stream=s)
+    for k in range(1, 11):
+        p(0.5 * k, 0.9)
+    p.log("replay: stopped")                     # a log line starts below the progress line
+    p.done()
+    out = s.getvalue()
+    assert out.count("\r") == 10 and out.count("\n") == 2
+    assert out.endswith("5.0 s elapsed (bag 0.9 s + start-up)\x1b[K\nreplay: stopped\n")
+
+
+def test_progress_piped_prints_a_few_lines():
+    s = _Stream(tty=False)
+    p = Progress("replay", stream=s, every_s=2.0)
+    for k in range(1, 21):                       # 10 s at 0.5 s per call
+        p(0.5 * k, 0.9)
+    p.done()
+    lines = s.getvalue().splitlines()
+    assert 4 <= len(lines) <= 6 and "\r" not in s.getvalue()
+
+
+def test_replay_table_says_when_the_recording_is_incomplete():
+    from atb_neck_ros.cli.format import replay_table
+    s = {"predicted_head_z_peak_G": 16.5, "predicted_head_z_peak_t_ms": 81.0,
+         "max_compression_in": 0.9, "max_compression_mm": 23.0, "max_compression_t_ms": 80.0,
+         "nij_peak": {"value": 0.2, "t_ms": 82.0, "mode": "CF"}, "dri": 13.0, "dri_limit": 18.0,
+         **{f"min_margin_{k}": {"value": 1.0, "t_ms": 1.0}
+            for k in ("axial_N", "shear_N", "moment_Nm", "nij")},
+         "recorded": {"/seat/imu": {"recorded": 895, "expected": 895},
+                      "/predicted/head/imu": {"recorded": 467, "expected": 895},
+                      "/diagnostics": {"recorded": 40, "expected": None}}}
+    text = "\n".join(replay_table(s))
+    assert "INCOMPLETE" in text and "/predicted/head/imu 467 of 895" in text
+    s["recorded"]["/predicted/head/imu"]["recorded"] = 895
+    assert "complete" in "\n".join(replay_table(s)) and "INCOMPLETE" not in \
+        "\n".join(replay_table(s))
