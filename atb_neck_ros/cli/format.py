@@ -96,6 +96,9 @@ def replay_table(s) -> list[str]:
         e = s["rms_error_head_z_m_s2"]
         rows.append(("head z RMS error", f"{e:.3f} m/s² ({e / G:.4f} G)",
                      f"over {s['samples_in_error']} samples from {ref}"))
+    elif "measured_head_z_peak_G" in s:
+        rows.append(("head z RMS error", "n/a", f"no predicted sample paired with a measured "
+                     f"one after {ref}"))
     if "samples_drive" in s:
         rows.append(("node outputs", f"{s['samples_predicted']} predicted samples",
                      f"one per drive sample: {s['samples_drive']} on {s['drive_topic']} in the bag"))
