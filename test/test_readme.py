@@ -251,7 +251,9 @@ def test_readme_pytest_example_as_written(tmp_path):
     args = cmds[0].split()[1:]
     (tmp_path / next(a for a in args if a.endswith(".py"))).write_text(src)
     env = {k: v for k, v in os.environ.items() if k not in ("ROS_DOMAIN_ID", "PYTHONPATH")}
-    p = subprocess.run([sys.executable, "-m", "pytest", "-p", "no:cacheprovider", *args],
+    exe = Path(sys.executable).with_name("pytest")     # the venv's `pytest`, as a user types it
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "pytest"]
+    p = subprocess.run([*cmd, "-p", "no:cacheprovider", *args],
                        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-2000:]
     assert "1 passed" in p.stdout

@@ -4,7 +4,6 @@ output of `atb-neck simulate`, and a recording of `atb-neck record`."""
 
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -57,10 +56,13 @@ def test_simulate_output_is_jazzy(made, tmp_path):
     assert _distro(out) == "jazzy"
 
 
-def test_recording_is_jazzy(ros_procs, tmp_path):
+def test_recording_is_jazzy(ros_node, ros_procs, tmp_path):
     pytest.importorskip("rclpy")
+    from atb_neck_ros.testing import Collector
     out = tmp_path / "rec"
     rec = ros_procs.start("-m", "atb_neck_ros.cli", "record", "-o", out, "--all")
-    time.sleep(1.5)
+    up = Collector(ros_node, {}).spin_until(          # its node is up: SIGINT now closes the bag
+        lambda: rec.poll() is not None or "atb_neck_recorder" in ros_node.get_node_names(), 60)
+    assert up and rec.poll() is None
     assert ros_procs.sigint(rec, 10.0) == 0, rec.stdout.read()
     assert _distro(out) == "jazzy"
