@@ -11,8 +11,11 @@ from __future__ import annotations
 import numpy as np
 
 from .. import bagio
+from ..errors import UserError
 from ..model import G
 
+NEEDED = ("/predicted/head/imu", "/predicted/neck/joint_states", "/predicted/injury/margin",
+          "/predicted/neck/load")
 DRI_LIMIT = 18.0       # the margin wrench's torque.z is DRI_LIMIT − DRI (injury/tolerances.yaml)
 
 
@@ -28,6 +31,10 @@ def summarize_recording(out, t_zero=None) -> dict:
     ``*_gravity_removed`` figures subtract 1 G, the convention of the published L7 peaks.
     """
     rec = bagio.read_bag(out)
+    for topic in NEEDED:
+        if not len(rec.get(topic)):
+            raise UserError(f"{out}: the recording has no {topic} messages (see the replay's "
+                            f"logs beside it)")
     pred = rec.get("/predicted/head/imu")
     s = {"recording": str(out)}
     t_ref = t_zero if t_zero is not None else float(pred.t[0])

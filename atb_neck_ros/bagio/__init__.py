@@ -92,6 +92,7 @@ def _convert(topic, msgtype, msgs):
         a = np.array([list(m.position) + list(m.velocity) + list(m.effort) for m in msgs],
                      float)
         n = a.shape[1] // 3 if a.size else 0
+        a = a.reshape(len(msgs), 3 * n)            # also for a topic with no messages
         return {"position": a[:, :n], "velocity": a[:, n:2 * n], "effort": a[:, 2 * n:],
                 "names": list(msgs[0].name) if msgs else []}, a
     return {"messages": msgs}, None
