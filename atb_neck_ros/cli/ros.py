@@ -1,9 +1,5 @@
 """`atb-neck play | record | replay | run`: the ROS processes (no physics here)."""
 
-from pathlib import Path
-
-
-
 def cmd_play(a) -> int:
     from ..ros import player
     return player.main(a)
@@ -32,12 +28,24 @@ def _print_recorded(r) -> None:
 
 def cmd_replay(a) -> int:
     import json
-    from .. import bagio
+    import sys
+    from .. import bagio, config
+    from ..analysis.replay_summary import summarize_recording
     from ..errors import UserError
-    from ..ros.replay import print_summary, replay, summarize_recording
-    r = replay(a.bag, a.config, a.output, a.rate)
+    from ..ros.replay import replay
+    from . import format as fmt
+    src, cfg = bagio.read_bag(a.bag), config.load(a.config)
+    if not a.json:
+        print("\n".join(fmt.replay_header(a.bag, src, a.config, cfg, a.output)), flush=True)
+    progress = None if a.json else fmt.Progress("replay: node running")
+    # with --json, stdout is the JSON alone: the replay's own lines go to stderr
+    log = progress.log if progress else (lambda m: print(m, file=sys.stderr, flush=True))
+    try:
+        r = replay(a.bag, a.config, a.output, a.rate, log=log, progress=progress)
+    finally:
+        if progress is not None:
+            progress.done()
     out, codes = r.out, r.codes
-    src = bagio.read_bag(a.bag)
     if not a.json:
         _print_recorded(r)
     try:
@@ -46,6 +54,7 @@ def cmd_replay(a) -> int:
         print(f"WARN: no summary: {e}")
         return r.exit_code or 3
     s["recorded"], s["problems"] = r.topics, r.problems
+    s["drive_topic"], s["samples_drive"] = cfg.drive_topic, len(src.get(cfg.drive_topic))
     s["time_reference"] = "impact" if src.t_zero is not None else "first sample"
     s["exit_codes"] = codes
     if src.custom.get("provenance"):
@@ -53,7 +62,7 @@ def cmd_replay(a) -> int:
     if a.json:
         print(json.dumps(s, indent=2))
     else:
-        print_summary(s)
+        print("\n".join(["", *fmt.replay_table(s), *fmt.replay_next(s, a.bag, a.config)]))
     return r.exit_code
 
 
