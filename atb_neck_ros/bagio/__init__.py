@@ -291,15 +291,17 @@ def write_sensor_bag(path, imus: dict, points: dict | None = None, custom: dict 
     """Write IMU and point topics from arrays (the synthetic bags and tests use this).
 
     ``imus``: topic -> (t s, lin N×3 m/s², ang N×3 rad/s or None, frame);
-    ``points``: topic -> (t s, xyz N×3 m, frame). Log time = header stamp.
+    ``points``: topic -> (t s, xyz N×3 m, frame). Log time = header stamp. An IMU without
+    ``ang`` says so (angular_velocity_covariance[0] = −1, REP-145: not provided).
     """
     with BagWriter(path, custom) as w:
         for topic, (t, lin, ang, frame) in imus.items():
+            av = None if ang is None else ang_var
             ang = np.zeros_like(lin) if ang is None else ang
             for tk, lk, ak in zip(np.asarray(t).tolist(), np.asarray(lin).tolist(),
                                   np.asarray(ang).tolist()):
                 w.write(topic, "sensor_msgs/msg/Imu", int(round(tk * 1e9)),
-                        imu_msg(tk, frame, lk, ak, lin_var=lin_var, ang_var=ang_var))
+                        imu_msg(tk, frame, lk, ak, lin_var=lin_var, ang_var=av))
         for topic, (t, xyz, frame) in (points or {}).items():
             for tk, pk in zip(np.asarray(t).tolist(), np.asarray(xyz).tolist()):
                 w.write(topic, "geometry_msgs/msg/PointStamped", int(round(tk * 1e9)),

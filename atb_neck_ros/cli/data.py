@@ -1,5 +1,6 @@
 """`atb-neck make-bags` (and, by subject, the other commands that make or mend bags)."""
 
+import json
 from pathlib import Path
 
 
@@ -11,7 +12,43 @@ def cmd_make_bags(a) -> int:
     return 0
 
 
+def cmd_import(a) -> int:
+    from ..importers import import_record
+    s = import_record(a.src, a.output, a.map, a.gravity, a.rate)
+    if a.json:
+        print(json.dumps(s, indent=2))
+        return 0
+    print(f"imported {s['format']} record {a.src} -> {s['output']}: {s['samples']} samples at "
+          f"{s['rate_hz']} Hz on {', '.join(s['topics'])}")
+    tz = s.get("test_time_zero_ns")
+    print(f"map: {s['map']}; axes {s['axes']}; test time zero "
+          + (f"{int(tz) * 1e-6:.1f} ms into the bag ({s['test_time_zero']})" if tz else
+             "not in the record (tools use onset)"))
+    for d in s["decisions"]:
+        print(f"  {d}")
+    return 0
+
+
+def _add_import(sub) -> None:
+    s = sub.add_parser("import", help="a lab record (ISO-MME, TDMS, CSV) -> a bag with the "
+                       "SPEC topics (SAE J211 axes -> REP-103, SI units, gravity, one rate)",
+                       description="Import a lab record. A map (YAML) names channels: "
+                       "'axes: sae_j211|rep103', optional 'time_zero_s', 'time_column', "
+                       "'time_unit', and 'channels: [{source, topic, field, unit, sign}]'. "
+                       "ISO-MME records import without a map (the channel codes say it).")
+    s.add_argument("src", help=".mme file, its directory or zip; .tdms; .csv")
+    s.add_argument("-o", "--output", required=True, help="bag directory to write")
+    s.add_argument("--map", help="channel map YAML")
+    s.add_argument("--gravity", choices=("auto", "included", "removed"), default="auto",
+                   help="are the accelerations specific force (included) or kinematic "
+                        "(removed)? auto: from the pre-impact levels of seat/chest z")
+    s.add_argument("--rate", type=float, help="output rate, Hz (default: the drive channel's)")
+    s.add_argument("--json", action="store_true", help="print the summary as JSON")
+    s.set_defaults(func=cmd_import)
+
+
 def add_commands(sub) -> None:
+    _add_import(sub)
     s = sub.add_parser("make-bags", help="regenerate the L7 reconstruction and the hidden-effect "
                        "test bags (deterministic, seeded)")
     s.add_argument("--root", default=".", help="package source root (default: .)")

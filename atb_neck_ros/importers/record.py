@@ -1,0 +1,70 @@
+"""A lab record as the readers hand it over: named channels in source units, on their own
+time axes, plus what the record says about test time zero. No conventions applied yet."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import UserError
+
+
+@dataclass
+class SourceChannel:
+    """One recorded channel: ``t`` record time (s), ``values`` in ``unit`` (as the source
+    spells it; '' if the source does not say)."""
+
+    name: str
+    t: np.ndarray
+    values: np.ndarray
+    unit: str = ""
+
+    @property
+    def rate_hz(self) -> float:
+        return (len(self.t) - 1) / (self.t[-1] - self.t[0]) if len(self.t) > 1 else 0.0
+
+    def describe(self) -> str:
+        if len(self.t) < 2:
+            return f"{self.name}: {len(self.t)} samples"
+        return (f"{self.name}: {len(self.t)} samples at {self.rate_hz:.6g} Hz, "
+                f"{self.t[0]:.4f}..{self.t[-1]:.4f} s")
+
+
+@dataclass
+class Record:
+    """``time_zero_s``: record time of test time zero (impact) if the record fixes it, with
+    ``time_zero_note`` saying how; ``axes``: the axes convention the format implies (None:
+    the map must say); ``default_map``: map entries the format itself implies (ISO-MME codes)."""
+
+    source: str
+    format: str
+    channels: dict
+    time_zero_s: float | None = None
+    time_zero_note: str = ""
+    axes: str | None = None
+    default_map: list | None = None
+    notes: list = field(default_factory=list)
+
+    def channel(self, name: str) -> SourceChannel:
+        if name not in self.channels:
+            shown = ", ".join(sorted(self.channels)[:40]) or "none"
+            more = f" (+{len(self.channels) - 40} more)" if len(self.channels) > 40 else ""
+            raise UserError(f"{self.source}: no channel '{name}' (channels: {shown}{more})")
+        return self.channels[name]
+
+
+def pre_trigger_time_zero(channels) -> tuple[float | None, str]:
+    """Record time 0 is test time zero when the record has samples before it (a pre-trigger
+    record, the ISO-MME T0 convention); otherwise the record does not say."""
+    starts = [float(c.t[0]) for c in channels if len(c.t)]
+    if starts and min(starts) < 0.0:
+        return 0.0, "record time 0 (the record has pre-trigger samples from " \
+                    f"{min(starts):.4f} s)"
+    return None, ""
+
+
+def uniform_axis(name: str, t0: float, dt: float, n: int) -> np.ndarray:
+    if not (dt > 0):
+        raise UserError(f"{name}: sampling interval {dt!r} s is not positive")
+    return t0 + dt * np.arange(n)
