@@ -21,8 +21,12 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/config", glob("config/*.yaml")),
+        ("share/" + package_name + "/config/foxglove", glob("config/foxglove/*.json")),
     ] + bag_files,
     install_requires=["setuptools"],
+    # optional: `atb-neck import` of ISO-MME / TDMS records, and `atb-neck view` (Foxglove).
+    # pyisomme pins numpy 1.26; ./scripts/venv installs it without those pins.
+    extras_require={"import": ["pyisomme", "npTDMS"], "foxglove": ["foxglove-sdk"]},
     zip_safe=True,
     maintainer="atb_neck_ros developers",
     maintainer_email="atb-neck@example.invalid",

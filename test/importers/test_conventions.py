@@ -73,12 +73,12 @@ def test_resampling_keeps_the_band_and_does_not_alias():
     fs, fo = 10000.0, 1000.0
     t = np.arange(0, 1.0, 1 / fs)
     inband = np.sin(2 * np.pi * 30 * t)
-    tone = np.sin(2 * np.pi * 3000 * t)        # above the new Nyquist (500 Hz)
+    tone = np.sin(2 * np.pi * 2900 * t)        # above the new Nyquist (500 Hz): folds to 100 Hz
     to, y = cv.resample_uniform(0.0, fs, inband + tone + G, fo)
     assert np.diff(to) == pytest.approx(np.full(len(to) - 1, 1 / fo))
     mid = slice(50, -50)
     err = y[mid] - (np.sin(2 * np.pi * 30 * to[mid]) + G)
-    # an aliased 3 kHz tone would fold to 0 Hz with amplitude 1; the FIR must cut it > 40 dB
+    # taking every 10th sample would leave it at 100 Hz with RMS 0.71; the FIR must cut it
     assert np.sqrt(np.mean(err ** 2)) < 0.01
     # a zero-padded FIR would pull the end samples to ≈ G/2; padtype="line" keeps the level
     assert abs(y[0] - G) < 0.02 * G and abs(y[-1] - G) < 0.02 * G

@@ -241,3 +241,23 @@ def test_missing_extra_names_it(monkeypatch, module, reader):
     mod = importlib.import_module(f"atb_neck_ros.importers.{reader}")
     with pytest.raises(UserError, match=r"pip install 'atb_neck_ros\[import\]'"):
         getattr(mod, f"_{module}")()
+
+
+def test_readme_worked_example(tmp_path):
+    """The README's worked example, number for number: a J211 record with gravity removed at
+    the instant of the seat pulse peak (held constant here), imported with --gravity removed."""
+    t = np.arange(0.0, 0.05, 1e-3)
+    row = {"seat_z": -10.0, "head_x": 2.43, "head_y": 2.76, "head_z": -15.66, "q": 20.0}
+    _write_csv(tmp_path / "peak.csv", {"t": t, **{k: v + 0 * t for k, v in row.items()}})
+    m = _csv_map(tmp_path / "map.yaml", [
+        {"source": "head_z", "topic": "/head/imu", "field": "linear_acceleration.z", "unit": "g"},
+        {"source": "q", "topic": "/head/imu", "field": "angular_velocity.y", "unit": "deg/s"}])
+    p = _cli("import", tmp_path / "peak.csv", "--map", m, "--gravity", "removed", "-o",
+             tmp_path / "bag")
+    assert p.returncode == 0, p.stderr
+    _, seat, head = _head_and_seat(tmp_path / "bag")
+    assert seat.values["lin"][0, 2] == pytest.approx(107.87, abs=0.005)      # +11.00 G
+    # the head pitches back (nose up) at 20 deg/s, so over the first sample its gravity
+    # vector tilts: compare at t = 0, where it is still upright
+    assert head.values["lin"][0] == pytest.approx([23.83, -27.07, 163.38], abs=0.005)
+    assert head.values["ang"][0, 1] == pytest.approx(-0.3491, abs=5e-5)
