@@ -1,75 +1,107 @@
 """`atb-neck view --live`: the ROS side of the Foxglove bridge (no physics here).
 
-Discovers the graph's topics (every 0.2 s, like the recorder), subscribes raw (CDR bytes as
-received, QoS matched to the publishers) and logs each message on a Foxglove channel of the
-same name, log time = receipt time. The server itself is :mod:`atb_neck_ros.viewer`.
+A node that discovers the graph's topics every 0.2 s and advertises each as a Foxglove channel;
+while a client is subscribed to a channel it subscribes raw on DDS (CDR bytes as received, QoS
+reliability matched to the publishers as the recorder does, a deep queue) and logs each
+message on the channel, log time = receipt time. Subscribing only to what a client shows keeps
+the bridge's Python callbacks to what is needed (all topics of a 1 kHz node at once lost
+messages on this 2-core machine under load). The server is :mod:`atb_neck_ros.viewer`.
 """
 
 from __future__ import annotations
 
-import signal
+import os
+import threading
 import time
 
 import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
 
 from .conversions import msg_class
 from .recorder import _qos_for
 
 SKIP = ("/rosout", "/parameter_events")
+DEPTH = 10000            # messages queued per topic while Python catches up
 
 
-def bridge(log=print) -> dict:
-    """Forward live topics to Foxglove channels until SIGINT/SIGTERM; returns message counts."""
-    from .. import viewer
-    node = rclpy.create_node("atb_neck_view")
-    channels, subs, counts = {}, {}, {}
-    stop = {"flag": False}
+class Watched:
+    """The SDK's ServerListener: which channels (topics) have a client subscribed. Called on
+    the server's threads; the node reads it on its timer."""
 
-    def on_signal(*_):
-        stop["flag"] = True
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
+    def __init__(self):
+        self._lock, self._count = threading.Lock(), {}
 
-    def discover():
-        for name, types in node.get_topic_names_and_types():
-            if name in subs or name in SKIP or not node.get_publishers_info_by_topic(name):
+    def on_subscribe(self, client, channel):
+        with self._lock:
+            self._count[channel.topic] = self._count.get(channel.topic, 0) + 1
+
+    def on_unsubscribe(self, client, channel):
+        with self._lock:
+            self._count[channel.topic] = max(0, self._count.get(channel.topic, 0) - 1)
+
+    def topics(self) -> set:
+        with self._lock:
+            return {t for t, n in self._count.items() if n > 0}
+
+
+class ViewBridge(Node):
+    def __init__(self, watched: Watched, log=print):
+        super().__init__("atb_neck_view")
+        self.watched, self.log = watched, log
+        self.channels, self.types, self.subs, self.counts = {}, {}, {}, {}
+        self.create_timer(0.2, self.discover)
+
+    def discover(self):
+        from .. import viewer
+        for name, types in self.get_topic_names_and_types():
+            if name in self.channels or name in SKIP or \
+                    not self.get_publishers_info_by_topic(name):
                 continue
             try:
-                channels[name] = viewer.channel(name, types[0])
+                self.channels[name] = viewer.channel(name, types[0])   # advertised
             except Exception:  # noqa: BLE001 - a type rosbags does not know: not shown
                 continue
-            counts[name] = 0
+            self.types[name], self.counts[name] = types[0], 0
+        watched = self.watched.topics()
+        for name in set(self.channels) & watched - set(self.subs):
+            qos = QoSProfile(depth=DEPTH, reliability=_qos_for(self, name).reliability)
+            self.subs[name] = self.create_subscription(
+                msg_class(self.types[name]), name, lambda data, n=name: self.forward(n, data),
+                qos, raw=True)
+            self.log(f"view: forwarding {name} ({self.types[name]})")
+        for name in set(self.subs) - watched:
+            self.destroy_subscription(self.subs.pop(name))
 
-            def cb(data, name=name):
-                channels[name].log(bytes(data), log_time=time.time_ns())
-                counts[name] += 1
-            subs[name] = node.create_subscription(msg_class(types[0]), name, cb,
-                                                  _qos_for(node, name), raw=True)
-            log(f"view: forwarding {name} ({types[0]})")
-    try:
-        last = 0.0
-        while not stop["flag"]:
-            if time.monotonic() - last > 0.2:
-                discover()
-                last = time.monotonic()
-            rclpy.spin_once(node, timeout_sec=0.02)
-    finally:
-        node.destroy_node()
-        for ch in channels.values():
+    def forward(self, name, data):
+        self.channels[name].log(bytes(data), log_time=time.time_ns())
+        self.counts[name] += 1
+
+    def close(self):
+        for ch in self.channels.values():
             ch.close()
-    return counts
+        self.destroy_node()
 
 
 def main(port: int, host: str, log=print) -> int:
     from .. import viewer
-    server = viewer.start_server(port, host)
-    log(f"serving the live ROS graph (domain {__import__('os').environ.get('ROS_DOMAIN_ID', '0')})"
-        f" at ws://{host}:{server.port}")
-    rclpy.init(signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    watched = Watched()
+    server = viewer.start_server(port, host, server_listener=watched)
+    log(f"serving the live ROS graph (ROS_DOMAIN_ID {os.environ.get('ROS_DOMAIN_ID', '0')}) at "
+        f"ws://{host}:{server.port}")
+    rclpy.init()
+    bridge = None
     try:
-        counts = bridge(log=log)
+        bridge = ViewBridge(watched, log)
+        rclpy.spin(bridge)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
     finally:
+        if bridge is not None:
+            log("view: " + (", ".join(f"{k} {v}" for k, v in sorted(bridge.counts.items()))
+                            or "no messages"))
+            bridge.close()
         server.stop()
         rclpy.try_shutdown()
-    log("view: " + (", ".join(f"{k} {v}" for k, v in sorted(counts.items())) or "no messages"))
     return 0

@@ -25,7 +25,7 @@ T_PRE = 0.295              # s of record before T0 (seated 0.15 s, then free fal
 
 def _cli(*args):
     return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=300)
+                          capture_output=True, text=True, cwd=ROOT, timeout=600)
 
 
 def truth(t):

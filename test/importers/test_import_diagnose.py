@@ -3,8 +3,6 @@ gravity removed, g and deg/s), imported with no map, then diagnosed: the hidden 
 come back named with high confidence. Only the assertion reads the truth manifest."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,15 +11,10 @@ import yaml
 from atb_neck_ros import bagio
 from atb_neck_ros.model import G
 
-from .test_import import write_isomme
+from .test_import import _cli, write_isomme
 
 ROOT = Path(__file__).resolve().parents[2]
 HIDDEN = ROOT / "test" / "data" / "hidden"
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=600)
 
 
 def test_isomme_hidden_muscle_imported_and_diagnosed(tmp_path):

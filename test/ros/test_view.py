@@ -31,7 +31,7 @@ class FoxgloveClient:
     def __init__(self, port):
         from websockets.sync.client import connect
         self.ws = connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1", "foxglove.websocket.v1"],
-                          max_size=None)
+                          max_size=None, max_queue=None)
         self.channels, self.server_info, self.states = {}, None, []
         self.subs = {}
 
@@ -180,13 +180,15 @@ def test_view_live_forwards_the_running_node():
                                                     client.channels.values()}, 30)
         client.subscribe(sorted(want))
         assert _wait_subscribed("/predicted/head/imu")
-        procs.start("-m", "atb_neck_ros.cli", "play", BAG, "--topics", "/chest/imu",
-                    "--delay", "0.5")
+        from atb_neck_ros.analysis.runs import run
         drive = bagio.read_bag(BAG).get("/chest/imu")
+        expected = run(config.load(CFG), BAG).result
+        # a quarter of real time: node, bridge, player and this test share 2 loaded cores, and
+        # a player that exits while the node still lags loses its last reliable samples
+        procs.start("-m", "atb_neck_ros.cli", "play", BAG, "--topics", "/chest/imu",
+                    "--delay", "0.5", "--rate", "0.25")
         got = client.collect(lambda out: sum(t == "/predicted/head/imu" for t, _, _ in out)
                              >= len(drive), 60)
-        from atb_neck_ros.analysis.runs import run
-        expected = run(config.load(CFG), BAG).result
         by_stamp = dict(zip(np.round(drive.t * 1e9).astype(int).tolist(),
                             expected.head_fz.tolist()))
         pred = [client.decode(t, p) for t, _, p in got if t == "/predicted/head/imu"]
