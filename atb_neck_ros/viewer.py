@@ -49,13 +49,13 @@ class BagPlayback:
 
     TICK_S = 0.005
 
-    def __init__(self, messages, progress=None):
+    def __init__(self, messages, speed: float = 1.0, progress=None):
         self.messages = messages                 # [(log ns, channel, cdr bytes)], sorted
         self.start_ns, self.end_ns = messages[0][0], messages[-1][0]
         self.server = None
         self.progress = progress or (lambda m: None)
         self._lock = threading.Lock()
-        self._playing, self._speed, self._index = False, 1.0, 0
+        self._playing, self._speed, self._index = False, float(speed), 0
         self._cursor_ns, self._wall0, self._bag0 = self.start_ns, 0.0, self.start_ns
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="bag-playback", daemon=True)
@@ -146,16 +146,13 @@ def bag_messages(path):
     return bag.topics, msgs
 
 
-def serve_bag(path, port: int, host: str = "127.0.0.1", speed: float = 1.0, progress=print,
-              ready=None):
-    """Serve ``path`` until interrupted (KeyboardInterrupt); ``ready(server)`` once listening."""
+def serve_bag(path, port: int, host: str = "127.0.0.1", speed: float = 1.0, progress=print):
+    """Serve ``path`` until interrupted (KeyboardInterrupt)."""
     sdk()
     from foxglove.websocket import Capability
     topics, msgs = bag_messages(path)
     channels = {t: channel(t, mt) for t, mt in topics.items()}
-    playback = BagPlayback([(ns, channels[t], data) for ns, t, data in msgs],
-                           progress=progress)
-    playback._speed = speed
+    playback = BagPlayback([(ns, channels[t], data) for ns, t, data in msgs], speed, progress)
     server = start_server(port, host, capabilities=[Capability.PlaybackControl, Capability.Time],
                           server_listener=playback,
                           playback_time_range=(playback.start_ns, playback.end_ns))
@@ -163,8 +160,6 @@ def serve_bag(path, port: int, host: str = "127.0.0.1", speed: float = 1.0, prog
     progress(f"serving {path} ({len(msgs)} messages on {len(topics)} topics, "
              f"{(playback.end_ns - playback.start_ns) * 1e-9:.3f} s) at ws://{host}:{server.port}")
     try:
-        if ready:
-            ready(server)
         while True:
             time.sleep(0.2)
     finally:

@@ -11,6 +11,7 @@ def cmd_view(a) -> int:
         raise UserError("view: give a BAG or --live (not both)")
     from .. import viewer
     viewer.sdk()                                  # a missing extra is one line, before ROS
+
     def say(m):
         print(m, flush=True)
     if a.live:

@@ -203,3 +203,15 @@ def test_view_live_forwards_the_running_node():
         assert procs.sigint(node, 3.0) == 0
     finally:
         procs.stop_all()
+
+
+def test_view_needs_a_bag_or_live_and_names_a_missing_extra(monkeypatch, capsys):
+    from atb_neck_ros import viewer
+    from atb_neck_ros.cli import main
+    from atb_neck_ros.errors import UserError
+    assert main(["view"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "atb-neck: error: view: give a BAG or --live (not both)"
+    monkeypatch.setitem(sys.modules, "foxglove", None)
+    with pytest.raises(UserError, match=r"pip install 'atb_neck_ros\[foxglove\]'"):
+        viewer.sdk()
