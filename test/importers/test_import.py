@@ -253,8 +253,10 @@ def test_readme_worked_example(tmp_path):
         {"source": "head_z", "topic": "/head/imu", "field": "linear_acceleration.z", "unit": "g"},
         {"source": "q", "topic": "/head/imu", "field": "angular_velocity.y", "unit": "deg/s"}])
     p = _cli("import", tmp_path / "peak.csv", "--map", m, "--gravity", "removed", "-o",
-             tmp_path / "bag")
+             tmp_path / "bag", "--json")
     assert p.returncode == 0, p.stderr
+    summary = json.loads(p.stdout)
+    assert summary["gravity"] == "removed" and summary["gravity_reason"].startswith("forced")
     _, seat, head = _head_and_seat(tmp_path / "bag")
     assert seat.values["lin"][0, 2] == pytest.approx(107.87, abs=0.005)      # +11.00 G
     # the head pitches back (nose up) at 20 deg/s, so over the first sample its gravity
