@@ -1,11 +1,12 @@
 """The ``atb-neck`` command: each subcommand is a small function returning an exit code.
 
 Subcommands live in one module per subject (``model``: simulate; ``ros``: run, play, record,
-replay; ``analysis``: compare, diagnose, fit, report, ladder; ``data``: make-bags;
-``design``: envelope), each with an ``add_commands(sub)``. User errors print one line
-``atb-neck: error: ...`` and exit 2; ``--debug`` shows tracebacks. ``--plugin PATH``
-(repeatable; before or after the subcommand) loads an effect plugin (SPEC §8.3) before the
-command runs, as do the installed entry points of the group ``atb_neck_ros.effects``.
+replay; ``analysis``: compare, diagnose, fit, report, ladder; ``data``: import, make-bags,
+reindex; ``design``: envelope; ``view``: the Foxglove server), each with an
+``add_commands(sub)``. User errors print one line ``atb-neck: error: ...`` and exit 2;
+``--debug`` shows tracebacks. ``--plugin PATH`` (repeatable; before or after the subcommand)
+loads an effect plugin (SPEC §8.3) before the command runs, as do the installed entry points
+of the group ``atb_neck_ros.effects``.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import sys
 
 from ..errors import UserError
 
-SUBJECTS = ("model", "ros", "analysis", "data", "design")
+SUBJECTS = ("model", "ros", "analysis", "data", "design", "view")
 
 
 def build_parser() -> argparse.ArgumentParser:
