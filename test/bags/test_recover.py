@@ -38,6 +38,7 @@ def _recording(path, every=200, close=True):
     return src, events, w
 
 
+@pytest.mark.readme("atb-neck reindex")
 def test_killed_writer_loses_nothing_flushed(tmp_path, capsys):
     src, events, w = _recording(tmp_path / "rec", close=False)
     killed = tmp_path / "killed"

@@ -181,6 +181,7 @@ def test_existing_helmet_is_folded_into_the_head(fitted, pulse10):
     assert row["max_compression_m"] == pytest.approx(direct.slip.max(), rel=1e-12)
 
 
+@pytest.mark.readme("atb-neck envelope")
 def test_envelope_command(tmp_path):
     """The README's command: files, the SPEC §8.6 columns exactly, limits, the helmet."""
     out = tmp_path / "envelope"

@@ -243,6 +243,7 @@ def test_missing_extra_names_it(monkeypatch, module, reader):
         getattr(mod, f"_{module}")()
 
 
+@pytest.mark.readme("atb-neck import")
 def test_readme_worked_example(tmp_path):
     """The README's worked example, number for number: a J211 record with gravity removed at
     the instant of the seat pulse peak (held constant here), imported with --gravity removed."""

@@ -118,6 +118,7 @@ def _bag_messages(path):
     return out
 
 
+@pytest.mark.readme("atb-neck view")
 def test_view_streams_a_bag_with_play_controls(sim):
     procs = Procs()
     try:
