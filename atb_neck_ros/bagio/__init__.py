@@ -466,13 +466,16 @@ class BagWriter:
         conns = [(self.add_topic(t, mt), np.asarray(log, np.int64), d)
                  for t, mt, log, d in blocks]
         arrays = [b for b in conns if isinstance(b[2], np.ndarray)]
-        if not chunks.write_chunk(self._w.storage, self._w, arrays, whole):
-            arrays = []
-        for conn, log, data in conns:
-            if not any(conn is a[0] for a in arrays):
-                for n, r in zip(log.tolist(), data):
-                    r = r[chunks.HEAD:] if whole and isinstance(data, np.ndarray) else r
-                    self._w.write(conn, int(n), bytes(r))
+        try:
+            if not chunks.write_chunk(self._w.storage, self._w, arrays, whole):
+                arrays = []
+            for conn, log, data in conns:
+                if not any(conn is a[0] for a in arrays):
+                    for n, r in zip(log.tolist(), data):
+                        r = r[chunks.HEAD:] if whole and isinstance(data, np.ndarray) else r
+                        self._w.write(conn, int(n), bytes(r))
+        except OSError as e:                   # the chunk goes to disk here: a full disk
+            raise self._disk_error(e, "write failed") from None
 
     def close(self):
         try:
