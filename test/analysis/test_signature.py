@@ -51,15 +51,7 @@ def assert_names_the_mount(entry, truth):
     assert f"{entry['frequency_hz']:.0f} Hz" in entry["hint"]
 
 
-VERDICT_DEPENDENCE = pytest.mark.xfail(
-    strict=False, reason="DEPENDS ON the verdict statistics being reworked (developer "
-    "'verdict', issue 'A verdict to trust...'): on hidden_mount_60 (60 Hz, ζ 0.1 under an 11 G, "
-    "45 ms-rise pulse) active_muscle + helmet_mass leave 1.27× noise, which today's "
-    "completeness rule (≤ 1.3) accepts, so active_muscle is named high: a false high")
-
-
-@pytest.mark.parametrize("name", ["hidden_mount_25",
-                                  pytest.param("hidden_mount_60", marks=VERDICT_DEPENDENCE)])
+@pytest.mark.parametrize("name", ["hidden_mount_25", "hidden_mount_40", "hidden_mount_60"])
 def test_mount_without_the_plugin(name):
     """Not claimed with high confidence by library effects; the signature names the mount."""
     p = _cli("diagnose", MOUNTS / name, "--config", L7_SLIP, "--drive", "/seat/imu", "--json")
@@ -70,7 +62,7 @@ def test_mount_without_the_plugin(name):
     assert_names_the_mount(d["residual_signature"][0], _truth(MOUNTS)[name])
 
 
-@pytest.mark.parametrize("name", ["hidden_mount_25", "hidden_mount_60"])
+@pytest.mark.parametrize("name", ["hidden_mount_25", "hidden_mount_40", "hidden_mount_60"])
 def test_mount_with_the_plugin_named_high_and_error_falls(name, tmp_path):
     out = tmp_path / "fitted.yaml"
     p = _cli("--plugin", PLUGIN, "diagnose", MOUNTS / name, "--config", L7_SLIP, "--drive",
