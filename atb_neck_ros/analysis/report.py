@@ -186,3 +186,86 @@ def write_report(r, out, ladder: bool = False, progress=None) -> Path:
     parts.append("</body></html>")
     Path(out).write_text("".join(parts))
     return Path(out)
+
+
+def _plot_passes(rows):
+    """Each channel's error in units of its noise floor, and the combined figure, per pass."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    x = [r["pass"] for r in rows]
+    for name in rows[0]["rms_over_noise"]:
+        ax.plot(x, [r["rms_over_noise"].get(name, np.nan) for r in rows], "o-", lw=0.8,
+                label=name)
+    ax.plot(x, [r["combined_over_noise"] for r in rows], "s-", color="k", lw=1.5,
+            label="combined")
+    ax.axhline(1.0, ls="--", color="k", lw=0.8, label="noise floor")
+    ax.set_yscale("log")
+    ax.set_xlabel("pass [1]")
+    ax.set_ylabel("RMS error / noise σ [1]")
+    ax.set_title("error per pass, in units of each channel's noise floor")
+    ax.legend(fontsize=8)
+    return _png(fig)
+
+
+def write_recording_report(passes, out, source) -> Path:
+    """Report of a recording from its own predicted/* topics, one section per pass (no config,
+    so no diagnosis). Channel plots for the first complete pass of each model."""
+    from .recording import scores
+    from .runs import summary
+    rows = scores(passes)
+    scored = [r for r in rows if r["compare"] is not None]
+    ref = rows[0]["time_reference"]
+    parts = [f"<html><head><meta charset='utf-8'><title>atb_neck recording report</title>"
+             f"<style>{CSS}</style></head><body><h1>Recorded model vs test, pass by pass</h1>",
+             f"<p>recording <code>{html.escape(str(source))}</code>: the model's own "
+             f"predictions (<code>predicted/*</code>) against the measured head, split into "
+             f"passes where the node reset (bag looped) or its parameters changed; time from "
+             f"{ref}; curves SAE J211 CFC 60; window 0–300 ms. No config was given, so there "
+             f"is no diagnosis (<code>atb-neck report REC --config CFG</code> re-simulates and "
+             f"diagnoses).</p>"]
+    prov = passes[0].run.reconstruction
+    if prov:
+        parts.append(f"<p class='note'>This recording is of a bag {html.escape(prov)}.</p>")
+    names = list(scored[0]["rms_over_noise"]) if scored else []
+    head = "".join(f"<th>{n} RMS</th>" for n in names) + "".join(
+        f"<th>{n} / noise</th>" for n in names)
+    table = [f"<table><tr><th>pass</th><th>began</th><th>samples</th>{head}<th>combined / "
+             f"noise</th><th>effects in force</th><th>complete</th></tr>"]
+    for r in rows:
+        if r["compare"] is None:
+            table.append(f"<tr><td>{r['pass']}</td><td>{html.escape(r['began'])}</td>"
+                         f"<td>{r['samples']}</td><td colspan='{2 * len(names) + 1}'>not "
+                         f"scored: {r['lost']} measured samples lost in the recording</td>"
+                         f"<td>{html.escape(passes[r['pass'] - 1].label)}</td><td></td></tr>")
+            continue
+        chs = r["compare"]["channels"]
+        cells = "".join("<td>{:.4f} {}</td>".format(*display(n, chs[n]["rms"])) for n in names)
+        cells += "".join(f"<td>{r['rms_over_noise'][n]:.2f}</td>" for n in names)
+        table.append(f"<tr><td>{r['pass']}</td><td>{html.escape(r['began'])}</td>"
+                     f"<td>{r['samples']}</td>{cells}<td>{r['combined_over_noise']:.2f}</td>"
+                     f"<td>{html.escape(passes[r['pass'] - 1].label)}</td>"
+                     f"<td>{'yes' if r['complete'] else 'partial'}</td></tr>")
+    parts.append("<h2>Passes</h2>" + "".join(table) + "</table>"
+                 + (_plot_passes(scored) if scored else ""))
+    plotted = set()
+    for p, r in zip(passes, rows):
+        if r["compare"] is None:
+            continue
+        parts.append(f"<h2>Pass {p.index}: {html.escape(p.label)}</h2><p>began: "
+                     f"{html.escape(p.began)}; {r['samples']} samples"
+                     + ("" if p.complete else "; partial (no quiet segment before onset or "
+                        "the window not covered)") + "</p>" + _table(r["compare"]))
+        inj = summary(p.run)["injury"]
+        parts.append(f"<p>peak Nij {inj['nij_peak']:.3f} ({inj['nij_mode']}) at "
+                     f"{inj['nij_t_ms']:.1f} ms; minimum margins: axial "
+                     f"{inj['min_margin_axial_N']['value']:.0f} N, moment "
+                     f"{inj['min_margin_moment_Nm']['value']:.1f} N·m"
+                     + (f"; DRI {inj['dri']:.2f}" if inj["dri"] is not None else "") + ".</p>")
+        if p.complete and p.model not in plotted:
+            plotted.add(p.model)
+            parts.append("".join(_plot_channels(p.run, r["compare"])))
+    parts.append("</body></html>")
+    Path(out).write_text("".join(parts))
+    return Path(out)

@@ -34,7 +34,8 @@ MAX_BAD_FRACTION = 0.01   # isolated bad samples up to this fraction are skipped
 class Series:
     """One topic as arrays. ``t`` = header stamps (s); ``values`` per message type:
     Imu: ``lin`` (N×3, m/s²), ``ang`` (N×3, rad/s), ``quat`` (N×4); PointStamped: ``point``
-    (N×3, m). ``skipped`` counts isolated bad samples dropped on reading."""
+    (N×3, m). ``skipped`` counts isolated bad samples dropped on reading. ``log_ns``: message
+    log times, only when read in recorded order."""
 
     topic: str
     msgtype: str
@@ -42,6 +43,7 @@ class Series:
     values: dict
     skipped: int = 0
     frame_id: str = ""
+    log_ns: np.ndarray | None = None
 
     def __len__(self):
         return len(self.t)
@@ -121,8 +123,11 @@ def _clean(path, topic, t, values, check):
     return t[keep], values, bad
 
 
-def read_bag(path, topics=None, keep_raw: bool = False) -> Bag:
-    """Read a rosbag2 bag (directory or .mcap) into arrays; only ``topics`` if given."""
+def read_bag(path, topics=None, keep_raw: bool = False, recorded_order: bool = False) -> Bag:
+    """Read a rosbag2 bag (directory or .mcap) into arrays; only ``topics`` if given.
+
+    ``recorded_order``: every message as recorded, in log-time order, with its log time
+    (a recording of a looped bag: stamps go back at every loop), no sample dropped."""
     path = Path(path)
     if not path.exists():
         raise UserError(f"{path}: no such bag")
@@ -145,7 +150,9 @@ def read_bag(path, topics=None, keep_raw: bool = False) -> Bag:
             conns = [c for c in reader.connections if c.topic in wanted]
             msgs = {name: [] for name in wanted}
             raw = {name: [] for name in wanted}
+            logs = {name: [] for name in wanted}
             for conn, log_ns, data in reader.messages(connections=conns):
+                logs[conn.topic].append(log_ns)
                 if keep_raw:
                     raw[conn.topic].append((log_ns, bytes(data)))
                 msgs[conn.topic].append(TYPESTORE.deserialize_cdr(data, conn.msgtype))
@@ -161,10 +168,11 @@ def read_bag(path, topics=None, keep_raw: bool = False) -> Bag:
         t = np.array([_stamp(m) for m in ms], float) if has_header else np.array([])
         values, check = _convert(name, mt, ms)
         skipped = 0
-        if has_header:
+        if has_header and not recorded_order:
             t, values, skipped = _clean(path, name, t, values, check)
         frame = ms[0].header.frame_id if has_header else ""
-        bag.series[name] = Series(name, mt, t, values, skipped, frame)
+        bag.series[name] = Series(name, mt, t, values, skipped, frame,
+                                  np.array(logs[name], np.int64) if recorded_order else None)
     return bag
 
 

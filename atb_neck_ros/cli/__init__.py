@@ -1,8 +1,8 @@
 """The ``atb-neck`` command: each subcommand is a small function returning an exit code.
 
 Subcommands live in one module per subject (``model``: simulate; ``ros``: run, play, record,
-replay; ``analysis``: compare, diagnose, fit, report, ladder; ``data``: make-bags), each with
-an ``add_commands(sub)``. User errors print one line ``atb-neck: error: ...`` and exit 2;
+replay; ``live``: param, watch; ``analysis``: compare, diagnose, fit, report, ladder; ``data``:
+make-bags), each with an ``add_commands(sub)``. User errors print one line ``atb-neck: error: ...`` and exit 2;
 ``--debug`` shows tracebacks.
 """
 
@@ -13,7 +13,7 @@ import sys
 
 from ..errors import UserError
 
-SUBJECTS = ("model", "ros", "analysis", "data")
+SUBJECTS = ("model", "ros", "live", "analysis", "data")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -30,9 +30,67 @@ def _jsonable(o):
     return o
 
 
+def _passes(a):
+    """The recording's passes when no --config is given (UserError if it has no predictions)."""
+    from .. import bagio
+    from ..analysis.recording import HEAD, passes
+    if a.drive:
+        raise UserError("--drive needs --config (without it the recording's own predictions "
+                        "are analysed)")
+    bag = bagio.read_bag(a.bag, recorded_order=True)
+    if HEAD not in bag.topics:
+        raise UserError(f"{a.bag}: no --config and no {HEAD} in the recording: give --config "
+                        f"CFG to simulate, or record the node's predicted/* topics")
+    return passes(bag)
+
+
+def _compare_recording(a) -> int:
+    from ..analysis.channels import display
+    from ..analysis.recording import scores
+    cfc = None if a.cfc == 0 else a.cfc
+    rows = scores(_passes(a), cfc=cfc)
+    if a.json:
+        print(json.dumps(_jsonable({"recording": a.bag, "source": "predicted topics",
+                                    "passes": rows}), indent=2))
+        return 0
+    scored = [r for r in rows if r["compare"] is not None]
+    first = (scored or rows)[0]["compare"] or {"window_ms": [0, 300], "channels": {}}
+    print(f"compare {a.bag}: its own predicted/* topics vs measured, pass by pass; time from "
+          f"{rows[0]['time_reference']}, CFC {cfc or 'off'}, window {first['window_ms'][0]:.0f}"
+          f"..{first['window_ms'][1]:.0f} ms; RMS of the filtered curves; error/noise: "
+          f"unfiltered residual RMS / its pre-impact noise σ")
+    if first.get("provenance"):
+        print(f"note: this recording is of a bag {first['provenance']}")
+    names = list(first["channels"]) or list(rows[0]["rms_over_noise"])
+    short = [n.replace("head_", "") for n in names]
+    print(f"{'pass':>4s}  {'began':34s} {'samples':>7s} "
+          + " ".join(f"{x + ' RMS':>15s}" for x in short) + "  "
+          + " ".join(f"{x + '/σ':>7s}" for x in short) + f" {'all/σ':>7s}  effects in force")
+    for r in rows:
+        lead = f"{r['pass']:4d}  {r['began'][:34]:34s} {r['samples']:7d} "
+        label = (r["effects"] or "?") + (f" (after {r['change']})" if r["change"] else "")
+        chs = (r["compare"] or {}).get("channels", {})
+        rms = " ".join("{:9.4f} {:5s}".format(*display(n, chs[n]["rms"])) if n in chs
+                       else f"{'-':>15s}" for n in names)
+        over = " ".join(f"{r['rms_over_noise'][n]:7.2f}" if n in r["rms_over_noise"]
+                        else f"{'-':>7s}" for n in names)
+        comb = r["combined_over_noise"]
+        notes = ([] if r["complete"] else ["partial pass"]) + (
+            [f"{r['dropped']} drive samples dropped by the node"] if r["dropped"] else []) + (
+            [f"{r['lost']} measured samples lost in the recording: filtered metrics not "
+             f"scored"] if r["compare"] is None else [])
+        print(lead + rms + "  " + over + (f" {comb:7.2f}  " if comb is not None else
+                                          f" {'-':>7s}  ") + label
+              + (f"  [{'; '.join(notes)}]" if notes else ""))
+    print("head_disp is not scored: the predicted topics carry no torso displacement")
+    return 0
+
+
 def cmd_compare(a) -> int:
     from ..analysis.channels import display
     from ..analysis.compare import compare
+    if a.config is None:
+        return _compare_recording(a)
     _, r = _run(a)
     c = compare(r, cfc=None if a.cfc == 0 else a.cfc)
     if a.json:
@@ -142,6 +200,13 @@ def cmd_fit(a) -> int:
 
 def cmd_report(a) -> int:
     from ..analysis.report import write_report
+    if a.config is None:
+        from ..analysis.report import write_recording_report
+        if a.ladder:
+            raise UserError("--ladder needs --config (the ladder fits effects to a config)")
+        write_recording_report(_passes(a), a.output, a.bag)
+        print(f"report: wrote {a.output}", file=sys.stderr)
+        return 0
     cfg, r = _run(a)
     write_report(r, a.output, ladder=a.ladder, progress=lambda m: print(f"report: {m}",
                                                                         file=sys.stderr))
@@ -184,7 +249,11 @@ def add_commands(sub) -> None:
                           ("report", cmd_report, "self-contained HTML report")):
         s = sub.add_parser(name, help=hlp)
         s.add_argument("bag")
-        s.add_argument("--config", required=True)
+        if name in ("compare", "report"):
+            s.add_argument("--config", help="simulate CFG on the bag; without it, a recording "
+                           "is analysed from its own predicted/* topics, pass by pass")
+        else:
+            s.add_argument("--config", required=True)
         s.add_argument("--drive", help="drive topic (default: the config's drive_topic)")
         if name == "compare":
             s.add_argument("--json", action="store_true")

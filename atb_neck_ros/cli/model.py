@@ -42,6 +42,8 @@ def cmd_simulate(a) -> int:
     r = run(cfg, a.bag, a.drive, keep_raw=True)
     custom = dict(r.bag.custom)
     custom["atb_neck_config"] = str(a.config)
+    if r.result.t_on is not None:       # the model's onset, for analysis without the config
+        custom["onset_stamp_s"] = repr(r.result.t_on)
     with bagio.BagWriter(out, custom) as w:
         bagio.copy_raw(r.bag, w)
         _write_predicted(w, r)

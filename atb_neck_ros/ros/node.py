@@ -23,13 +23,14 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 
 from .. import config as cfgmod
-from ..analysis.live import RunningError
+from ..analysis.live import RunningError, noise_values
 from ..errors import UserError
 from ..injury import DRIFilter, margins, tolerance_set
 from ..messages import predicted_fields
@@ -80,7 +81,10 @@ class HeadNeckNode(Node):
         self.received = self.rejected = self.dropped = self.resets = 0
         self.step_times = []
         self.state, self.last_event = "waiting for drive", ""
-        self.previous_pass = (0.0, 0, "")   # head-z RMS (m/s²), samples, effects of last pass
+        self.previous_pass = (0.0, 0, "", None)   # head-z RMS (m/s²), samples, effects,
+        #                                           combined error / noise of the last pass
+        self.model_changes, self.model_since_ns, self.model_change = 0, 0, ""
+        self.pending_change = ""
         self.create_timer(0.2, self._publish_diagnostics)
         self.get_logger().info(f"driving from {self.cfg.drive_topic}; effects: "
                                f"{', '.join(self.cfg.spec.effects) or 'none'}")
@@ -127,13 +131,15 @@ class HeadNeckNode(Node):
         except UserError as e:
             return SetParametersResult(successful=False, reason=str(e))
         self.pending = cfg        # takes effect from the next drive sample
+        self.pending_change = "; ".join(filter(None, [self.pending_change] + [
+            f"{p.name}={p.value}" for p in params]))
         return SetParametersResult(successful=True)
 
     # -- data path -----------------------------------------------------------------------
     def _keep_pass_error(self):
         if self.errors.n:
             self.previous_pass = (self.errors.rms()[1], self.errors.n,
-                                  ",".join(self.cfg.spec.effects))
+                                  ",".join(self.cfg.spec.effects), self.errors.over_noise()[1])
 
     def _reset(self, why):
         self._keep_pass_error()
@@ -157,6 +163,10 @@ class HeadNeckNode(Node):
             self._keep_pass_error()
             self._install(cfg)
             self.state, self.last_event = "reset", "parameters changed: model rebuilt"
+            # where the new model starts, so a recording can be split into passes
+            self.model_changes += 1
+            self.model_since_ns, self.model_change = conv.stamp_ns(msg), self.pending_change
+            self.pending_change = ""
         if self.last_t is not None:
             dt = t - self.last_t
             if dt == 0.0:
@@ -234,7 +244,11 @@ class HeadNeckNode(Node):
               "error_samples_previous_pass": self.previous_pass[1],
               "effects_previous_pass": self.previous_pass[2],
               "peak_time_error_ms": f"{self.errors.peak_time_error_ms():.1f}",
-              "effects": ",".join(self.cfg.spec.effects)}
+              "effects": ",".join(self.cfg.spec.effects), "drive_topic": self.cfg.drive_topic,
+              "model_changes": self.model_changes, "model_since_stamp_ns": self.model_since_ns,
+              "model_change": self.model_change,
+              "onset_stamp_s": "" if self.sim.t_on is None else repr(self.sim.t_on)}
+        kv.update(noise_values(self.errors, self.previous_pass[3]))
         level, msg = DiagnosticStatus.OK, self.state
         if hasattr(self, "margin"):
             ax, sh, mo, nm, dm = self.margin
@@ -275,6 +289,9 @@ def main(args=None):
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RCLError:
+        if rclpy.ok():      # a real failure; else Ctrl-C shut the context during a publish
+            raise
     finally:
         if node is not None:
             node.destroy_node()

@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
@@ -84,6 +85,9 @@ def main(a) -> int:
              a.clock, a.wait_timeout)
     except KeyboardInterrupt:
         pass
+    except RCLError:
+        if rclpy.ok():      # a real failure; else Ctrl-C shut the context during a publish
+            raise
     finally:
         rclpy.try_shutdown()
     return 0

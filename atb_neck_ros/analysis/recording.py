@@ -1,0 +1,275 @@
+"""Post-analysis of a recording: what the model published (``predicted/*``) against what was
+measured, pass by pass — no re-simulation, no config (SPEC §1 step 2, issue "first hour" 8).
+
+A recording of a live session (``atb-neck record --all`` while the node runs and a bag loops)
+holds several *passes* of the model. A pass ends where the node started again: a drive stamp
+that goes back (the bag looped) or jumps by more than ``max_gap`` (the node resets to
+equilibrium on both), or a live parameter change (the node rebuilds its model from the next
+drive sample and says so on ``/diagnostics``: ``model_changes``, ``model_since_stamp_ns``,
+``model_change``, with ``effects`` naming the effects in force and ``onset_stamp_s`` the
+onset its model found). Each pass becomes a :class:`~atb_neck_ros.analysis.runs.Run` whose
+model result *is* the recorded prediction, so ``compare`` and the report score it with the
+same code (channels, window, CFC filter, noise floor) as a run re-simulated from a config.
+
+The torso displacement is not on any predicted topic, so the mask-displacement channel
+(``head_disp``) is not scored here.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .. import bagio
+from ..config import SCALARS, Config
+from ..errors import UserError
+from ..messages import PREDICTED_TOPICS
+from ..model.simulator import FIELD, OUTPUT_FIELDS, Result
+from .compare import WINDOW, compare
+from .channels import channels
+from .filters import DEFAULT_CFC
+from .live import residual_noise
+from .runs import Run, injury_of
+
+HEAD = "/predicted/head/imu"
+JOINTS = "/predicted/neck/joint_states"
+LOAD = "/predicted/neck/load"
+MEASURED = "/head/imu"
+DIAGNOSTICS = "/diagnostics"
+STATUS = ": head/neck model"          # suffix of the node's DiagnosticStatus name
+MAX_GAP = SCALARS["max_gap"][0]       # s, the node's default reset gap
+QUIET = 0.02                          # s, the noise floor's segment ends this long before onset
+SOURCE = "the recording's predicted topics"
+
+
+@dataclass
+class Pass:
+    index: int                 # 1-based, in recorded order
+    began: str                 # "start of recording" | "bag looped (stamp went back)" | ...
+    effects: str               # effects in force, comma-separated ("" if unknown)
+    change: str                # the parameter change that began this model ("" if none)
+    model: int                 # live parameter changes before this pass (0: the start model)
+    complete: bool             # quiet segment before onset through the end of the window
+    run: Run
+    dropped: int = 0           # drive samples the node skipped in this pass (stamp gaps)
+    lost: int = 0              # measured samples missing from the recording in this pass
+
+    @property
+    def scorable(self) -> bool:
+        """CFC filtering needs uniformly sampled measurements: a pass whose recording lost
+        measured samples gets only its unfiltered error / noise, not the filtered metrics."""
+        return self.lost == 0
+
+    @property
+    def label(self) -> str:
+        return (self.effects or "effects not recorded") + \
+            (f" (after {self.change})" if self.change else "")
+
+
+def has_predictions(bag: bagio.Bag) -> bool:
+    return HEAD in bag.topics
+
+
+def statuses(bag: bagio.Bag) -> list:
+    """(log ns, {key: value}) of every head/neck-model status on the recorded /diagnostics."""
+    s = bag.series.get(DIAGNOSTICS)
+    if s is None:
+        return []
+    out = []
+    for log, msg in zip(s.log_ns.tolist(), s.values["messages"]):
+        for st in msg.status:
+            if st.name.endswith(STATUS):
+                out.append((log, {kv.key: kv.value for kv in st.values}))
+    return out
+
+
+def model_changes(stats: list) -> list:
+    """(count, first log ns reporting it, since stamp s, change text) per live change."""
+    seen, out = set(), []
+    for log, v in stats:
+        c = int(v.get("model_changes", 0) or 0)
+        if c and c not in seen:
+            seen.add(c)
+            out.append((c, log, int(v.get("model_since_stamp_ns", 0)) * 1e-9,
+                        v.get("model_change", "")))
+    return out
+
+
+def boundaries(t, log_ns, changes=(), max_gap=MAX_GAP) -> list:
+    """Pass starts in one recorded topic: [(index, why, model count or None, change)].
+
+    The node resets where its drive stamp goes back or jumps by more than ``max_gap``; a live
+    change starts at the first sample stamped ``since`` recorded before the status that
+    reported it (stamps repeat in a looped bag, so the log time picks the loop)."""
+    t, log_ns = np.asarray(t, float), np.asarray(log_ns)
+    dt = np.diff(t)
+    starts = {0: ("start of recording", None, "")}
+    for i in np.flatnonzero(dt <= 0.0) + 1:
+        starts[int(i)] = ("bag looped (drive stamp went back)", None, "")
+    for i in np.flatnonzero(dt > max_gap) + 1:
+        starts[int(i)] = (f"drive gap of {dt[i - 1] * 1e3:.0f} ms", None, "")
+    for count, log, since, text in changes:
+        idx = np.flatnonzero((np.abs(t - since) < 5e-7) & (log_ns <= log))
+        if len(idx):
+            starts[int(idx[-1])] = ("parameters changed", count, text)
+    return [(i, *starts[i]) for i in sorted(starts)]
+
+
+def _result(pred: dict, sl: slice, t_on) -> Result:
+    """A model Result whose fields are the recorded predictions (the rest NaN)."""
+    head = pred[HEAD]
+    n = sl.stop - sl.start
+    data = np.full((n, len(OUTPUT_FIELDS)), np.nan)
+    data[:, FIELD["t"]] = head.t[sl]
+    lin, ang, quat = (head.values[k][sl] for k in ("lin", "ang", "quat"))
+    data[:, FIELD["head_fx"]], data[:, FIELD["head_fz"]] = lin[:, 0], lin[:, 2]
+    data[:, FIELD["head_rate"]] = ang[:, 1]
+    data[:, FIELD["head_pitch"]] = 2.0 * np.arctan2(quat[:, 1], quat[:, 3])   # about +y
+    if JOINTS in pred:
+        j = pred[JOINTS].values
+        for col, names in enumerate((("slip", "theta1", "theta2"),
+                                     ("slip_rate", "theta1_rate", "theta2_rate"),
+                                     ("slip_force", "torque1", "torque2"))):
+            part = j[("position", "velocity", "effort")[col]][sl]
+            for k, name in enumerate(names):
+                data[:, FIELD[name]] = part[:, k]
+    if LOAD in pred:
+        w = pred[LOAD].values
+        data[:, FIELD["neck_fx"]] = w["force"][sl, 0]
+        data[:, FIELD["neck_fz"]] = w["force"][sl, 2]
+        data[:, FIELD["neck_my"]] = w["torque"][sl, 1]
+    return Result(data, t_on)
+
+
+def _segments(s: bagio.Series) -> list:
+    """(start, stop) of the stretches of a recorded topic whose stamps increase."""
+    cut = [0, *(np.flatnonzero(np.diff(s.t) <= 0.0) + 1).tolist(), len(s.t)]
+    return list(zip(cut[:-1], cut[1:]))
+
+
+def _pick(s: bagio.Series, log_lo, log_hi, t_lo, t_hi) -> np.ndarray:
+    """Indices of ``s`` in the loop that overlaps the log span [log_lo, log_hi] most, within
+    the stamp span [t_lo, t_hi] (a looped recording repeats every stamp once per loop)."""
+    best, best_overlap = None, -1
+    for a, b in _segments(s):
+        ov = min(log_hi, s.log_ns[b - 1]) - max(log_lo, s.log_ns[a])
+        if ov > best_overlap:
+            best, best_overlap = (a, b), ov
+    a, b = best
+    k = np.arange(a, b)
+    return k[(s.t[k] >= t_lo - 1e-9) & (s.t[k] <= t_hi + 1e-9)]
+
+
+def _missing(t) -> int:
+    """Samples missing from stamps ``t`` (gaps in units of the smallest step, minus one)."""
+    d = np.diff(t)
+    if len(d) == 0 or not d.min() > 0:
+        return 0
+    return int(np.sum(np.maximum(np.round(d / d.min()) - 1, 0)))
+
+
+def _vote(stats, lo, hi, key):
+    vals = [v.get(key, "") for log, v in stats if lo <= log <= hi and v.get(key, "")]
+    return Counter(vals).most_common(1)[0][0] if vals else ""
+
+
+def passes(bag: bagio.Bag, window=WINDOW) -> list:
+    """The passes of a recording read with ``bagio.read_bag(path, recorded_order=True)``."""
+    if not has_predictions(bag):
+        raise UserError(f"{bag.path}: no {HEAD} in the recording, so nothing to analyse "
+                        f"without --config (topics present: {', '.join(sorted(bag.topics))})")
+    if MEASURED not in bag.series:
+        raise UserError(f"{bag.path}: measured topic {MEASURED} not in the recording (topics "
+                        f"present: {', '.join(sorted(bag.topics))})")
+    head = bag.series[HEAD]
+    # the other predicted topics are read beside the head only if none lost a message
+    pred = {k: s for k, s in bag.series.items() if k in PREDICTED_TOPICS and
+            len(s) == len(head) and np.array_equal(s.t, head.t)}
+    stats = statuses(bag)
+    starts = boundaries(head.t, head.log_ns, model_changes(stats))
+    drive_topic = _vote(stats, -np.inf, np.inf, "drive_topic") or "/seat/imu"
+    seat = bag.series.get("/seat/imu")
+    out, model, change, effects_known = [], 0, "", ""
+    for k, (i0, why, count, text) in enumerate(starts):
+        i1 = starts[k + 1][0] if k + 1 < len(starts) else len(head.t)
+        if count is not None:
+            model, change = count, text
+        lo, hi = head.log_ns[i0], head.log_ns[i1 - 1]
+        t0, t1 = head.t[i0], head.t[i1 - 1]
+        # statuses published during the pass (the first 0.25 s may still be the last's)
+        inside = [(log, v) for log, v in stats if lo + 2.5e8 <= log <= hi]
+        effects = _vote(inside, -np.inf, np.inf, "effects") or (
+            effects_known if count is None else "") or (
+            f"simulated with {bag.custom['atb_neck_config']}" if not stats and
+            bag.custom.get("atb_neck_config") else "")
+        effects_known = effects
+        onset = _vote(inside, -np.inf, np.inf, "onset_stamp_s") or \
+            bag.custom.get("onset_stamp_s", "")
+        t_on = float(onset) if onset and t0 <= float(onset) <= t1 else None
+        t_zero = bag.t_zero
+        if t_zero is None and t_on is None:
+            continue                     # a pass that never reached onset has nothing to score
+        t_ref, ref_label = (t_zero, "impact") if t_zero is not None else (t_on, "onset")
+        m = _pick(bag.series[MEASURED], lo, hi, t0, t1)
+        meas = bag.series[MEASURED]
+        series = {MEASURED: replace(meas, t=meas.t[m], log_ns=meas.log_ns[m], values={
+            key: v[m] for key, v in meas.values.items()})}
+        sl = slice(i0, i1)
+        result = _result(pred, sl, t_on)
+        seat_t = seat_fz = None
+        if seat is not None:
+            ks = _pick(seat, lo, hi, t0, t1)
+            if len(ks) > 1:
+                seat_t, seat_fz = seat.t[ks], seat.values["lin"][ks, 2]
+        inj = injury_of(result, Config().tolerance_set, head.t[sl], seat_t, seat_fz)
+        inj["dri_channel"] = "/seat/imu" if seat_t is not None else None
+        pass_bag = bagio.Bag(bag.path, bag.topics, series, bag.custom)
+        cfg = replace(Config(), drive_topic=drive_topic, source=SOURCE)
+        run = Run(pass_bag, cfg, drive_topic, head.t[sl], None, result, inj, t_ref, ref_label)
+        complete = t_on is not None and t0 < t_on - QUIET - 0.01 and \
+            t1 >= t_ref + window[1]
+        out.append(Pass(len(out) + 1, why, effects, change, model, complete, run,
+                        _missing(head.t[sl]), _missing(series[MEASURED].t)))
+    if not out:
+        raise UserError(f"{bag.path}: no pass of the recording reaches onset (no "
+                        f"{DIAGNOSTICS} with onset_stamp_s and no test_time_zero_ns)")
+    return out
+
+
+def read_passes(path) -> list:
+    return passes(bagio.read_bag(path, recorded_order=True))
+
+
+def over_noise(run, window=WINDOW) -> dict:
+    """Per channel, the RMS of the unfiltered residual over the scored window in units of the
+    residual's own noise floor before onset (SPEC §8.1; what the node shows live and the fits
+    minimise). 1 is a model as good as the noise allows."""
+    out = {}
+    t_end = min(run.t_ref, run.result.t_on if run.result.t_on is not None else run.t_ref)
+    for name, ch in channels(run).items():
+        sel = (ch.t >= run.t_ref + window[0]) & (ch.t <= run.t_ref + window[1])
+        if sel.sum() >= 10:
+            out[name] = float(np.sqrt(np.mean(ch.residual[sel] ** 2))
+                              / residual_noise(ch.t, ch.residual, t_end))
+    return out
+
+
+def scores(passes_, cfc=DEFAULT_CFC, window=WINDOW) -> list:
+    """Per pass: its labels, ``compare`` of its run (CFC-filtered metrics), each channel's
+    error in units of its noise floor (:func:`over_noise`) and the combined figure
+    √(mean over channels of (RMS/σ)²)."""
+    out = []
+    for p in passes_:
+        c = compare(p.run, cfc=cfc, window=window) if p.scorable else None
+        over = over_noise(p.run, window)        # unfiltered: also where samples were lost
+        out.append({"pass": p.index, "began": p.began, "effects": p.effects,
+                    "change": p.change, "model": p.model, "complete": bool(p.complete),
+                    "samples": int(len(p.run.t)), "dropped": p.dropped, "lost": p.lost,
+                    "time_reference": p.run.ref_label,
+                    "rms_over_noise": over,
+                    "combined_over_noise": float(np.sqrt(np.mean(np.square(list(over.values())))))
+                    if over else None,
+                    "compare": c})
+    return out
