@@ -25,7 +25,6 @@ import numpy as np
 from .. import bagio
 from ..config import SCALARS, Config
 from ..errors import UserError
-from ..messages import PREDICTED_TOPICS
 from ..model.simulator import FIELD, OUTPUT_FIELDS, Result
 from .compare import WINDOW, compare
 from .channels import channels
@@ -56,11 +55,16 @@ class Pass:
     dropped: int = 0           # drive samples the node skipped in this pass (stamp gaps)
     lost: int = 0              # measured samples missing from the recording in this pass
 
-    @property
-    def scorable(self) -> bool:
-        """CFC filtering needs uniformly sampled measurements: a pass whose recording lost
-        measured samples gets only its unfiltered error / noise, not the filtered metrics."""
-        return self.lost == 0
+    def unscored(self, window=WINDOW) -> str:
+        """Why the filtered metrics (compare) cannot score this pass, or "" if they can: CFC
+        filtering needs uniformly sampled measurements, and the window must be covered. Such
+        a pass still gets its unfiltered error / noise."""
+        if self.lost:
+            return f"{self.lost} measured samples lost in the recording"
+        t, ref = self.run.t, self.run.t_ref
+        if len(t) < 10 or t[0] > ref + window[0] or t[-1] < ref + window[1]:
+            return "the pass does not cover the scored window"
+        return ""
 
     @property
     def label(self) -> str:
@@ -97,12 +101,14 @@ def model_changes(stats: list) -> list:
     return out
 
 
-def boundaries(t, log_ns, changes=(), max_gap=MAX_GAP) -> list:
+def boundaries(t, log_ns, changes=(), max_gap=MAX_GAP, at_rest=None) -> list:
     """Pass starts in one recorded topic: [(index, why, model count or None, change)].
 
     The node resets where its drive stamp goes back or jumps by more than ``max_gap``; a live
-    change starts at the first sample stamped ``since`` recorded before the status that
-    reported it (stamps repeat in a looped bag, so the log time picks the loop)."""
+    change starts at a sample stamped ``since``. Stamps repeat in a looped bag, so of those
+    samples it is one where the model (re)started at static equilibrium (``at_rest``: every
+    joint rate exactly 0, SPEC §4's initial state), nearest in log time to the status that
+    reported the change (log times are receipt times, per topic: only a tie-break)."""
     t, log_ns = np.asarray(t, float), np.asarray(log_ns)
     dt = np.diff(t)
     starts = {0: ("start of recording", None, "")}
@@ -111,35 +117,75 @@ def boundaries(t, log_ns, changes=(), max_gap=MAX_GAP) -> list:
     for i in np.flatnonzero(dt > max_gap) + 1:
         starts[int(i)] = (f"drive gap of {dt[i - 1] * 1e3:.0f} ms", None, "")
     for count, log, since, text in changes:
-        idx = np.flatnonzero((np.abs(t - since) < 5e-7) & (log_ns <= log))
+        idx = np.flatnonzero(np.abs(t - since) < 5e-7)
+        if at_rest is not None and np.any(at_rest[idx]):
+            idx = idx[at_rest[idx]]
         if len(idx):
-            starts[int(idx[-1])] = ("parameters changed", count, text)
+            k = int(idx[np.argmin(np.abs(log_ns[idx] - log))])
+            starts[k] = ("parameters changed", count, text)
     return [(i, *starts[i]) for i in sorted(starts)]
 
 
-def _result(pred: dict, sl: slice, t_on) -> Result:
-    """A model Result whose fields are the recorded predictions (the rest NaN)."""
-    head = pred[HEAD]
-    n = sl.stop - sl.start
-    data = np.full((n, len(OUTPUT_FIELDS)), np.nan)
-    data[:, FIELD["t"]] = head.t[sl]
+def align(t_a, t_b, reach: int = 64) -> np.ndarray:
+    """For each sample of stamp sequence ``t_a``, the index of the same stamp in ``t_b`` or −1.
+
+    Both are the same sequence of drive stamps (the node publishes every predicted topic once
+    per sample), each recorded in order with a few messages possibly lost; stamps repeat once
+    per loop, so a lost message is recognised by finding the stamp within ``reach`` samples."""
+    out = np.full(len(t_a), -1)
+    i = j = 0
+    while i < len(t_a) and j < len(t_b):
+        if t_a[i] == t_b[j]:
+            out[i] = j
+            i, j = i + 1, j + 1
+            continue
+        ahead_b = np.flatnonzero(t_b[j + 1:j + 1 + reach] == t_a[i])   # lost from a
+        ahead_a = np.flatnonzero(t_a[i + 1:i + 1 + reach] == t_b[j])   # lost from b
+        if len(ahead_b) and (not len(ahead_a) or ahead_b[0] <= ahead_a[0]):
+            j += int(ahead_b[0]) + 1
+        elif len(ahead_a):
+            i += int(ahead_a[0]) + 1
+        else:
+            i, j = i + 1, j + 1
+    return out
+
+
+def _aligned(series: bagio.Series, idx: np.ndarray, t: np.ndarray, part: str) -> np.ndarray:
+    """``series.values[part]`` at the head samples ``idx`` (−1: lost), lost ones interpolated
+    in stamp between their neighbours."""
+    v = series.values[part]
+    out = np.full((len(idx), v.shape[1]), np.nan)
+    ok = idx >= 0
+    out[ok] = v[idx[ok]]
+    if ok.sum() >= 2 and not ok.all():
+        for c in range(v.shape[1]):
+            out[~ok, c] = np.interp(t[~ok], t[ok], out[ok, c])
+    return out
+
+
+def _result(head: bagio.Series, sl: slice, others: dict, t_on) -> Result:
+    """A model Result whose fields are the recorded predictions (the rest NaN); ``others``:
+    topic -> (series, aligned indices of the head samples)."""
+    t = head.t[sl]
+    data = np.full((len(t), len(OUTPUT_FIELDS)), np.nan)
+    data[:, FIELD["t"]] = t
     lin, ang, quat = (head.values[k][sl] for k in ("lin", "ang", "quat"))
     data[:, FIELD["head_fx"]], data[:, FIELD["head_fz"]] = lin[:, 0], lin[:, 2]
     data[:, FIELD["head_rate"]] = ang[:, 1]
     data[:, FIELD["head_pitch"]] = 2.0 * np.arctan2(quat[:, 1], quat[:, 3])   # about +y
-    if JOINTS in pred:
-        j = pred[JOINTS].values
-        for col, names in enumerate((("slip", "theta1", "theta2"),
-                                     ("slip_rate", "theta1_rate", "theta2_rate"),
-                                     ("slip_force", "torque1", "torque2"))):
-            part = j[("position", "velocity", "effort")[col]][sl]
+    if JOINTS in others:
+        s, idx = others[JOINTS]
+        for part, names in (("position", ("slip", "theta1", "theta2")),
+                            ("velocity", ("slip_rate", "theta1_rate", "theta2_rate")),
+                            ("effort", ("slip_force", "torque1", "torque2"))):
+            v = _aligned(s, idx[sl], t, part)
             for k, name in enumerate(names):
-                data[:, FIELD[name]] = part[:, k]
-    if LOAD in pred:
-        w = pred[LOAD].values
-        data[:, FIELD["neck_fx"]] = w["force"][sl, 0]
-        data[:, FIELD["neck_fz"]] = w["force"][sl, 2]
-        data[:, FIELD["neck_my"]] = w["torque"][sl, 1]
+                data[:, FIELD[name]] = v[:, k]
+    if LOAD in others:
+        s, idx = others[LOAD]
+        force, torque = _aligned(s, idx[sl], t, "force"), _aligned(s, idx[sl], t, "torque")
+        data[:, FIELD["neck_fx"]], data[:, FIELD["neck_fz"]] = force[:, 0], force[:, 2]
+        data[:, FIELD["neck_my"]] = torque[:, 1]
     return Result(data, t_on)
 
 
@@ -149,17 +195,21 @@ def _segments(s: bagio.Series) -> list:
     return list(zip(cut[:-1], cut[1:]))
 
 
-def _pick(s: bagio.Series, log_lo, log_hi, t_lo, t_hi) -> np.ndarray:
-    """Indices of ``s`` in the loop that overlaps the log span [log_lo, log_hi] most, within
-    the stamp span [t_lo, t_hi] (a looped recording repeats every stamp once per loop)."""
-    best, best_overlap = None, -1
+def _pick(s: bagio.Series, log_mid, t_lo, t_hi) -> np.ndarray:
+    """Indices of ``s`` with stamps in [t_lo, t_hi] from one stretch of increasing stamps:
+    the one that covers the span best, nearest in log time to ``log_mid`` among equals. (In a
+    looped bag every loop carries the same measurements; log times are receipt times, which
+    lag differently per topic, so they only break ties.)"""
+    best, key = np.array([], int), None
     for a, b in _segments(s):
-        ov = min(log_hi, s.log_ns[b - 1]) - max(log_lo, s.log_ns[a])
-        if ov > best_overlap:
-            best, best_overlap = (a, b), ov
-    a, b = best
-    k = np.arange(a, b)
-    return k[(s.t[k] >= t_lo - 1e-9) & (s.t[k] <= t_hi + 1e-9)]
+        k = np.arange(a, b)
+        k = k[(s.t[k] >= t_lo - 1e-9) & (s.t[k] <= t_hi + 1e-9)]
+        if not len(k):
+            continue
+        rank = (-len(k), abs(int(s.log_ns[k[len(k) // 2]]) - int(log_mid)))
+        if key is None or rank < key:
+            best, key = k, rank
+    return best
 
 
 def _missing(t) -> int:
@@ -170,8 +220,9 @@ def _missing(t) -> int:
     return int(np.sum(np.maximum(np.round(d / d.min()) - 1, 0)))
 
 
-def _vote(stats, lo, hi, key):
-    vals = [v.get(key, "") for log, v in stats if lo <= log <= hi and v.get(key, "")]
+def _vote(stats, key):
+    """The most frequent non-empty value of ``key`` among statuses, or ""."""
+    vals = [v[key] for _, v in stats if v.get(key, "")]
     return Counter(vals).most_common(1)[0][0] if vals else ""
 
 
@@ -184,43 +235,47 @@ def passes(bag: bagio.Bag, window=WINDOW) -> list:
         raise UserError(f"{bag.path}: measured topic {MEASURED} not in the recording (topics "
                         f"present: {', '.join(sorted(bag.topics))})")
     head = bag.series[HEAD]
-    # the other predicted topics are read beside the head only if none lost a message
-    pred = {k: s for k, s in bag.series.items() if k in PREDICTED_TOPICS and
-            len(s) == len(head) and np.array_equal(s.t, head.t)}
+    others = {k: (bag.series[k], align(head.t, bag.series[k].t)) for k in (JOINTS, LOAD)
+              if k in bag.series and len(bag.series[k])}
     stats = statuses(bag)
-    starts = boundaries(head.t, head.log_ns, model_changes(stats))
-    drive_topic = _vote(stats, -np.inf, np.inf, "drive_topic") or "/seat/imu"
+    at_rest = None
+    if JOINTS in others:
+        s_j, idx_j = others[JOINTS]
+        at_rest = (idx_j >= 0) & np.all(s_j.values["velocity"][idx_j] == 0.0, axis=1)
+    starts = boundaries(head.t, head.log_ns, model_changes(stats), at_rest=at_rest)
+    models = [int(v.get("model_changes", 0) or 0) for _, v in stats]
+    drive_topic = _vote(stats, "drive_topic") or "/seat/imu"
     seat = bag.series.get("/seat/imu")
-    out, model, change, effects_known = [], 0, "", ""
+    out, model, change = [], min(models, default=0), ""
     for k, (i0, why, count, text) in enumerate(starts):
         i1 = starts[k + 1][0] if k + 1 < len(starts) else len(head.t)
         if count is not None:
             model, change = count, text
-        lo, hi = head.log_ns[i0], head.log_ns[i1 - 1]
         t0, t1 = head.t[i0], head.t[i1 - 1]
-        # statuses published during the pass (the first 0.25 s may still be the last's)
-        inside = [(log, v) for log, v in stats if lo + 2.5e8 <= log <= hi]
-        effects = _vote(inside, -np.inf, np.inf, "effects") or (
-            effects_known if count is None else "") or (
+        mid = int(head.log_ns[(i0 + i1) // 2])
+        same = [(log, v) for (log, v), c in zip(stats, models) if c == model]
+        effects = _vote(same, "effects") or (
             f"simulated with {bag.custom['atb_neck_config']}" if not stats and
             bag.custom.get("atb_neck_config") else "")
-        effects_known = effects
-        onset = _vote(inside, -np.inf, np.inf, "onset_stamp_s") or \
-            bag.custom.get("onset_stamp_s", "")
-        t_on = float(onset) if onset and t0 <= float(onset) <= t1 else None
+        # the onset this model reported within the pass's stamps, from the status nearest
+        # in log time (loops of one model report the same onset, give or take drops)
+        onsets = sorted((abs(log - mid), float(v["onset_stamp_s"])) for log, v in same
+                        if v.get("onset_stamp_s") and t0 <= float(v["onset_stamp_s"]) <= t1)
+        t_on = onsets[0][1] if onsets else (float(bag.custom["onset_stamp_s"]) if
+                                            bag.custom.get("onset_stamp_s") else None)
         t_zero = bag.t_zero
         if t_zero is None and t_on is None:
             continue                     # a pass that never reached onset has nothing to score
         t_ref, ref_label = (t_zero, "impact") if t_zero is not None else (t_on, "onset")
-        m = _pick(bag.series[MEASURED], lo, hi, t0, t1)
+        m = _pick(bag.series[MEASURED], mid, t0, t1)
         meas = bag.series[MEASURED]
         series = {MEASURED: replace(meas, t=meas.t[m], log_ns=meas.log_ns[m], values={
             key: v[m] for key, v in meas.values.items()})}
         sl = slice(i0, i1)
-        result = _result(pred, sl, t_on)
+        result = _result(head, sl, others, t_on)
         seat_t = seat_fz = None
         if seat is not None:
-            ks = _pick(seat, lo, hi, t0, t1)
+            ks = _pick(seat, mid, t0, t1)
             if len(ks) > 1:
                 seat_t, seat_fz = seat.t[ks], seat.values["lin"][ks, 2]
         inj = injury_of(result, Config().tolerance_set, head.t[sl], seat_t, seat_fz)
@@ -262,11 +317,13 @@ def scores(passes_, cfc=DEFAULT_CFC, window=WINDOW) -> list:
     √(mean over channels of (RMS/σ)²)."""
     out = []
     for p in passes_:
-        c = compare(p.run, cfc=cfc, window=window) if p.scorable else None
+        why = p.unscored(window)
+        c = None if why else compare(p.run, cfc=cfc, window=window)
         over = over_noise(p.run, window)        # unfiltered: also where samples were lost
         out.append({"pass": p.index, "began": p.began, "effects": p.effects,
                     "change": p.change, "model": p.model, "complete": bool(p.complete),
                     "samples": int(len(p.run.t)), "dropped": p.dropped, "lost": p.lost,
+                    "unscored": why,
                     "time_reference": p.run.ref_label,
                     "rms_over_noise": over,
                     "combined_over_noise": float(np.sqrt(np.mean(np.square(list(over.values())))))

@@ -237,7 +237,7 @@ def write_recording_report(passes, out, source) -> Path:
         if r["compare"] is None:
             table.append(f"<tr><td>{r['pass']}</td><td>{html.escape(r['began'])}</td>"
                          f"<td>{r['samples']}</td><td colspan='{2 * len(names) + 1}'>not "
-                         f"scored: {r['lost']} measured samples lost in the recording</td>"
+                         f"scored: {html.escape(r['unscored'])}</td>"
                          f"<td>{html.escape(passes[r['pass'] - 1].label)}</td><td></td></tr>")
             continue
         chs = r["compare"]["channels"]

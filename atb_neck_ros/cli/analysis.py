@@ -77,8 +77,7 @@ def _compare_recording(a) -> int:
         comb = r["combined_over_noise"]
         notes = ([] if r["complete"] else ["partial pass"]) + (
             [f"{r['dropped']} drive samples dropped by the node"] if r["dropped"] else []) + (
-            [f"{r['lost']} measured samples lost in the recording: filtered metrics not "
-             f"scored"] if r["compare"] is None else [])
+            [f"filtered metrics not scored: {r['unscored']}"] if r["unscored"] else [])
         print(lead + rms + "  " + over + (f" {comb:7.2f}  " if comb is not None else
                                           f" {'-':>7s}  ") + label
               + (f"  [{'; '.join(notes)}]" if notes else ""))

@@ -60,6 +60,12 @@ def _num(values, key, scale=1.0, fmt=".3f", samples=None):
         return "n/a"
 
 
+def _q(values, key, unit, scale=1.0, fmt=".3f", samples=None):
+    """A figure with its unit, or n/a."""
+    v = _num(values, key, scale, fmt, samples)
+    return v if v == "n/a" else f"{v} {unit}"
+
+
 def table(level: int, message: str, v: dict) -> list:
     """The live table (one row per figure, units on every number) for a terminal."""
     over = "  ".join(f"{label} {_num(v, f'error_over_noise_{key}', fmt='.2f')}"
@@ -70,16 +76,16 @@ def table(level: int, message: str, v: dict) -> list:
         f"samples            received {v.get('samples_received', '?')}, scored this pass "
         f"{v.get('error_samples', '?')}, rejected {v.get('samples_rejected', '?')}, dropped "
         f"{v.get('samples_dropped', '?')}",
-        f"head-z RMS error   this pass {_num(v, 'rms_error_head_z_m_s2', G, '.4f', THIS)} G, "
-        f"previous pass {_num(v, 'rms_error_head_z_previous_pass_m_s2', G, '.4f', PREV)} G "
+        f"head-z RMS error   this pass {_q(v, 'rms_error_head_z_m_s2', 'G', G, '.4f', THIS)}, "
+        f"previous pass {_q(v, 'rms_error_head_z_previous_pass_m_s2', 'G', G, '.4f', PREV)} "
         f"({v.get('error_samples_previous_pass', '?')} samples: "
         f"{v.get('effects_previous_pass', '') or '-'})",
         f"error / noise [1]  {over}  combined {_num(v, 'error_over_noise_combined', fmt='.2f')}"
         f" (previous pass {_num(v, 'error_over_noise_combined_previous_pass', fmt='.2f')})",
-        f"Nij (last sample)  {_num(v, 'nij')} [1]",
-        f"margins            axial {_num(v, 'margin_axial_N', fmt='.0f')} N, moment "
-        f"{_num(v, 'margin_moment_Nm', fmt='.1f')} N·m, 1 − Nij {_num(v, 'margin_nij')}, "
-        f"DRI {_num(v, 'margin_dri', fmt='.2f')}",
+        f"Nij (last sample)  {_num(v, 'nij')} [1], DRI so far {_num(v, 'dri', fmt='.2f')} [1]",
+        f"margins            axial {_q(v, 'margin_axial_N', 'N', fmt='.0f')}, moment "
+        f"{_q(v, 'margin_moment_Nm', 'N·m', fmt='.1f')}, 1 − Nij {_num(v, 'margin_nij')} [1], "
+        f"DRI {_num(v, 'margin_dri', fmt='.2f')} [1] below the limit",
     ]
 
 
