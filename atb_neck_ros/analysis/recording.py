@@ -120,6 +120,8 @@ def boundaries(t, log_ns, changes=(), max_gap=MAX_GAP, at_rest=None) -> list:
         idx = np.flatnonzero(np.abs(t - since) < 5e-7)
         if at_rest is not None and np.any(at_rest[idx]):
             idx = idx[at_rest[idx]]
+        if not len(idx):            # that sample lost by the recorder: the next one recorded
+            idx = np.flatnonzero((t[1:] > since) & (t[:-1] < since)) + 1
         if len(idx):
             k = int(idx[np.argmin(np.abs(log_ns[idx] - log))])
             starts[k] = ("parameters changed", count, text)
@@ -300,12 +302,13 @@ def read_passes(path) -> list:
 def over_noise(run, window=WINDOW) -> dict:
     """Per channel, the RMS of the unfiltered residual over the scored window in units of the
     residual's own noise floor before onset (SPEC §8.1; what the node shows live and the fits
-    minimise). 1 is a model as good as the noise allows."""
+    minimise). 1 is a model as good as the noise allows. A pass without 20 quiet samples
+    before onset (it began later) has no floor, so no figure."""
     out = {}
     t_end = min(run.t_ref, run.result.t_on if run.result.t_on is not None else run.t_ref)
     for name, ch in channels(run).items():
         sel = (ch.t >= run.t_ref + window[0]) & (ch.t <= run.t_ref + window[1])
-        if sel.sum() >= 10:
+        if sel.sum() >= 10 and np.sum(ch.t < t_end - QUIET) >= 20:
             out[name] = float(np.sqrt(np.mean(ch.residual[sel] ** 2))
                               / residual_noise(ch.t, ch.residual, t_end))
     return out
