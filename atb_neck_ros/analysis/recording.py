@@ -41,6 +41,7 @@ STATUS = ": head/neck model"          # suffix of the node's DiagnosticStatus na
 MAX_GAP = SCALARS["max_gap"][0]       # s, the node's default reset gap
 QUIET = 0.02                          # s, the noise floor's segment ends this long before onset
 SOURCE = "the recording's predicted topics"
+STARTED, LOOPED = "start of recording", "bag looped (drive stamp went back)"
 
 
 @dataclass
@@ -50,7 +51,8 @@ class Pass:
     effects: str               # effects in force, comma-separated ("" if unknown)
     change: str                # the parameter change that began this model ("" if none)
     model: int                 # live parameter changes before this pass (0: the start model)
-    complete: bool             # quiet segment before onset through the end of the window
+    complete: bool             # from a (re)start at a loop or the recording's start, with a
+    #                            quiet segment before onset, through the end of the window
     run: Run
     dropped: int = 0           # drive samples the node skipped in this pass (stamp gaps)
     lost: int = 0              # measured samples missing from the recording in this pass
@@ -111,9 +113,9 @@ def boundaries(t, log_ns, changes=(), max_gap=MAX_GAP, at_rest=None) -> list:
     reported the change (log times are receipt times, per topic: only a tie-break)."""
     t, log_ns = np.asarray(t, float), np.asarray(log_ns)
     dt = np.diff(t)
-    starts = {0: ("start of recording", None, "")}
+    starts = {0: (STARTED, None, "")}
     for i in np.flatnonzero(dt <= 0.0) + 1:
-        starts[int(i)] = ("bag looped (drive stamp went back)", None, "")
+        starts[int(i)] = (LOOPED, None, "")
     for i in np.flatnonzero(dt > max_gap) + 1:
         starts[int(i)] = (f"drive gap of {dt[i - 1] * 1e3:.0f} ms", None, "")
     for count, log, since, text in changes:
@@ -285,8 +287,10 @@ def passes(bag: bagio.Bag, window=WINDOW) -> list:
         pass_bag = bagio.Bag(bag.path, bag.topics, series, bag.custom)
         cfg = replace(Config(), drive_topic=drive_topic, source=SOURCE)
         run = Run(pass_bag, cfg, drive_topic, head.t[sl], None, result, inj, t_ref, ref_label)
+        # a pass the node began mid-record (a live change, a gap) starts from an equilibrium
+        # the record was not in: partial, whatever it covers
         complete = t_on is not None and t0 < t_on - QUIET - 0.01 and \
-            t1 >= t_ref + window[1]
+            t1 >= t_ref + window[1] and why in (STARTED, LOOPED)
         out.append(Pass(len(out) + 1, why, effects, change, model, complete, run,
                         _missing(head.t[sl]), _missing(series[MEASURED].t)))
     if not out:

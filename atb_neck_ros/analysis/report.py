@@ -251,12 +251,19 @@ def write_recording_report(passes, out, source) -> Path:
                  + (_plot_passes(scored) if scored else ""))
     plotted = set()
     for p, r in zip(passes, rows):
-        if r["compare"] is None:
-            continue
+        over = ", ".join(f"{n} {v:.2f}" for n, v in r["rms_over_noise"].items())
         parts.append(f"<h2>Pass {p.index}: {html.escape(p.label)}</h2><p>began: "
                      f"{html.escape(p.began)}; {r['samples']} samples"
+                     + (f", {r['dropped']} drive samples dropped by the node" if r["dropped"]
+                        else "")
                      + ("" if p.complete else "; partial (no quiet segment before onset or "
-                        "the window not covered)") + "</p>" + _table(r["compare"]))
+                        "the window not covered)") + "; error / noise [1]: "
+                     + (over or "no noise floor (no quiet segment)")
+                     + (f"; filtered metrics not scored: {html.escape(r['unscored'])}"
+                        if r["unscored"] else "") + ".</p>")
+        if r["compare"] is None:
+            continue
+        parts.append(_table(r["compare"]))
         inj = summary(p.run)["injury"]
         parts.append(f"<p>peak Nij {inj['nij_peak']:.3f} ({inj['nij_mode']}) at "
                      f"{inj['nij_t_ms']:.1f} ms; minimum margins: axial "
