@@ -138,20 +138,23 @@ def test_readme_live_section_as_written(tmp_path):
         p = subprocess.run(_argv(c, tmp_path), cwd=ROOT, capture_output=True, text=True,
                            timeout=300)
         assert p.returncode == 0, (c, p.stderr[-2000:])
-    import shutil, os
-    if os.environ.get("LP_KEEP"):
-        shutil.copytree(tmp_path / "live_session", os.environ["LP_KEEP"], dirs_exist_ok=True)
     rows = scores(read_passes(tmp_path / "live_session"))
-    changed = [r for r in rows if r["began"] == "parameters changed"]
+    # passes after the change carry it (the pass it landed in may never reach onset when the
+    # node drops samples on a loaded machine, and is then not listed)
+    changed = [r for r in rows if r["model"] > rows[0]["model"]]
     assert changed and "slip_quadratic_damping.enabled=True" in changed[0]["change"]
+    assert "slip_quadratic_damping" in changed[0]["effects"]
+    assert "slip_quadratic_damping" not in rows[0]["effects"]
 
     def best_covered(model):
         """The combined error / noise of the pass of ``model`` with the most samples the
         node stepped (on a loaded machine the node and the recorder may drop some)."""
         ok = [r for r in rows if r["model"] == model and r["combined_over_noise"] is not None]
-        assert ok, (model, rows)
+        assert ok, (f"no pass of model {model} covers onset with its quiet segment: the node "
+                    f"dropped {sum(r['dropped'] for r in rows)} drive samples and the recorder "
+                    f"lost {sum(r['lost'] for r in rows)} measured ones (machine overloaded?)")
         return max(ok, key=lambda r: r["samples"] - r["lost"])["combined_over_noise"]
     first, second = best_covered(0), best_covered(changed[0]["model"])
     assert second < 0.5 * first, (first, second)
     html = (tmp_path / "live_session.html").read_text()
-    assert "Pass 1:" in html and "parameters changed" in html
+    assert "Pass 1:" in html and "slip_quadratic_damping.enabled=True" in html
