@@ -195,18 +195,24 @@ def _plot_passes(rows):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(9, 3.5))
     x = [r["pass"] for r in rows]
-    for name in rows[0]["rms_over_noise"]:
+    for name in sorted({n for r in rows for n in r["rms_over_noise"]}):
         ax.plot(x, [r["rms_over_noise"].get(name, np.nan) for r in rows], "o-", lw=0.8,
                 label=name)
-    ax.plot(x, [r["combined_over_noise"] for r in rows], "s-", color="k", lw=1.5,
+    ax.plot(x, [np.nan if r["combined_over_noise"] is None else r["combined_over_noise"]
+                for r in rows], "s-", color="k", lw=1.5,
             label="combined")
     ax.axhline(1.0, ls="--", color="k", lw=0.8, label="noise floor")
     ax.set_yscale("log")
+    ax.set_xticks(x)
     ax.set_xlabel("pass [1]")
     ax.set_ylabel("RMS error / noise σ [1]")
     ax.set_title("error per pass, in units of each channel's noise floor")
     ax.legend(fontsize=8)
     return _png(fig)
+
+
+def _ratio(v) -> str:
+    return "n/a" if v is None else f"{v:.2f}"
 
 
 def write_recording_report(passes, out, source) -> Path:
@@ -228,27 +234,24 @@ def write_recording_report(passes, out, source) -> Path:
     prov = passes[0].run.reconstruction
     if prov:
         parts.append(f"<p class='note'>This recording is of a bag {html.escape(prov)}.</p>")
-    names = list(scored[0]["rms_over_noise"]) if scored else []
-    head = "".join(f"<th>{n} RMS</th>" for n in names) + "".join(
+    names = sorted({n for r in rows for n in r["rms_over_noise"]} |
+                   {n for r in scored for n in r["compare"]["channels"]})
+    head = "".join(f"<th>{n} RMS (CFC 60)</th>" for n in names) + "".join(
         f"<th>{n} / noise</th>" for n in names)
     table = [f"<table><tr><th>pass</th><th>began</th><th>samples</th>{head}<th>combined / "
              f"noise</th><th>effects in force</th><th>complete</th></tr>"]
     for r in rows:
-        if r["compare"] is None:
-            table.append(f"<tr><td>{r['pass']}</td><td>{html.escape(r['began'])}</td>"
-                         f"<td>{r['samples']}</td><td colspan='{2 * len(names) + 1}'>not "
-                         f"scored: {html.escape(r['unscored'])}</td>"
-                         f"<td>{html.escape(passes[r['pass'] - 1].label)}</td><td></td></tr>")
-            continue
-        chs = r["compare"]["channels"]
-        cells = "".join("<td>{:.4f} {}</td>".format(*display(n, chs[n]["rms"])) for n in names)
-        cells += "".join(f"<td>{r['rms_over_noise'][n]:.2f}</td>" for n in names)
+        chs = (r["compare"] or {}).get("channels", {})
+        cells = "".join("<td>{:.4f} {}</td>".format(*display(n, chs[n]["rms"])) if n in chs
+                        else "<td>–</td>" for n in names)
+        cells += "".join(f"<td>{_ratio(r['rms_over_noise'].get(n))}</td>" for n in names)
         table.append(f"<tr><td>{r['pass']}</td><td>{html.escape(r['began'])}</td>"
-                     f"<td>{r['samples']}</td>{cells}<td>{r['combined_over_noise']:.2f}</td>"
+                     f"<td>{r['samples']}</td>{cells}<td>{_ratio(r['combined_over_noise'])}</td>"
                      f"<td>{html.escape(passes[r['pass'] - 1].label)}</td>"
                      f"<td>{'yes' if r['complete'] else 'partial'}</td></tr>")
+    figured = [r for r in rows if r["combined_over_noise"] is not None]
     parts.append("<h2>Passes</h2>" + "".join(table) + "</table>"
-                 + (_plot_passes(scored) if scored else ""))
+                 + (_plot_passes(figured) if figured else ""))
     plotted = set()
     for p, r in zip(passes, rows):
         over = ", ".join(f"{n} {v:.2f}" for n, v in r["rms_over_noise"].items())

@@ -3,6 +3,7 @@ pass boundaries on synthetic stamps; on a recording of one simulated pass, the n
 compare equals the --config one (same channels, window, filter) to 1e-9; the README's
 commands of that section as written."""
 
+import json
 import re
 import shlex
 import subprocess
@@ -13,7 +14,7 @@ import numpy as np
 
 from atb_neck_ros import config
 from atb_neck_ros.analysis.compare import compare
-from atb_neck_ros.analysis.recording import boundaries, read_passes, scores
+from atb_neck_ros.analysis.recording import boundaries
 from atb_neck_ros.analysis.runs import run
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -67,9 +68,12 @@ def test_simulated_recording_equals_the_config_result(tmp_path):
         if c == "atb-neck compare out/l7_sim":
             assert "pass by pass" in p.stdout and "reconstructed from published peak" in p.stdout
     rec = tmp_path / "l7_sim"
-    passes = read_passes(rec)
-    assert len(passes) == 1 and passes[0].complete
-    got = scores(passes)[0]["compare"]
+    p = subprocess.run(CLI + ["compare", str(rec), "--json"], cwd=ROOT, capture_output=True,
+                       text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    passes = json.loads(p.stdout)["passes"]
+    assert len(passes) == 1 and passes[0]["complete"]
+    got = passes[0]["compare"]
     want = compare(run(config.load(ROOT / "config" / "l7_fitted.yaml"), rec))
     common = sorted(set(got["channels"]) & set(want["channels"]))
     assert common == ["head_fx", "head_fz", "head_rate"]
