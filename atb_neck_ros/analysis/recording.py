@@ -318,12 +318,14 @@ def over_noise(run, window=WINDOW) -> dict:
     return out
 
 
-def scores(passes_, cfc=DEFAULT_CFC, window=WINDOW) -> list:
+def scores(passes_, cfc=DEFAULT_CFC, window=WINDOW, progress=None) -> list:
     """Per pass: its labels, ``compare`` of its run (CFC-filtered metrics), each channel's
     error in units of its noise floor (:func:`over_noise`) and the combined figure
     √(mean over channels of (RMS/σ)²)."""
     out = []
     for p in passes_:
+        if progress:
+            progress(f"scoring pass {p.index} of {len(passes_)}")
         why = p.unscored(window)
         c = None if why else compare(p.run, cfc=cfc, window=window)
         over = over_noise(p.run, window)        # unfiltered: also where samples were lost

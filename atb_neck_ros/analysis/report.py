@@ -215,12 +215,12 @@ def _ratio(v) -> str:
     return "n/a" if v is None else f"{v:.2f}"
 
 
-def write_recording_report(passes, out, source) -> Path:
+def write_recording_report(passes, out, source, progress=None) -> Path:
     """Report of a recording from its own predicted/* topics, one section per pass (no config,
     so no diagnosis). Channel plots for the first complete pass of each model."""
     from .recording import scores
     from .runs import summary
-    rows = scores(passes)
+    rows = scores(passes, progress=progress)
     scored = [r for r in rows if r["compare"] is not None]
     ref = rows[0]["time_reference"]
     parts = [f"<html><head><meta charset='utf-8'><title>atb_neck recording report</title>"

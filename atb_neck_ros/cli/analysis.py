@@ -48,7 +48,8 @@ def _compare_recording(a) -> int:
     from ..analysis.channels import display
     from ..analysis.recording import scores
     cfc = None if a.cfc == 0 else a.cfc
-    rows = scores(_passes(a), cfc=cfc)
+    rows = scores(_passes(a), cfc=cfc,
+                  progress=lambda m: print(f"compare: {m}", file=sys.stderr, flush=True))
     if a.json:
         print(json.dumps(_jsonable({"recording": a.bag, "source": "predicted topics",
                                     "passes": rows}), indent=2))
@@ -56,7 +57,7 @@ def _compare_recording(a) -> int:
     scored = [r for r in rows if r["compare"] is not None]
     first = (scored or rows)[0]["compare"] or {"window_ms": [0, 300], "channels": {}}
     print(f"compare {a.bag}: its own predicted/* topics vs measured, pass by pass; time from "
-          f"{rows[0]['time_reference']}, CFC {cfc or 'off'}, window {first['window_ms'][0]:.0f}"
+          f"{rows[0]['time_reference']}, CFC {f'{cfc:g}' if cfc else 'off'}, window {first['window_ms'][0]:.0f}"
           f"..{first['window_ms'][1]:.0f} ms; RMS of the filtered curves; error/noise: "
           f"unfiltered residual RMS / its pre-impact noise σ")
     if first.get("provenance"):
@@ -203,7 +204,8 @@ def cmd_report(a) -> int:
         from ..analysis.report import write_recording_report
         if a.ladder:
             raise UserError("--ladder needs --config (the ladder fits effects to a config)")
-        write_recording_report(_passes(a), a.output, a.bag)
+        write_recording_report(_passes(a), a.output, a.bag,
+                               progress=lambda m: print(f"report: {m}", file=sys.stderr))
         print(f"report: wrote {a.output}", file=sys.stderr)
         return 0
     cfg, r = _run(a)
