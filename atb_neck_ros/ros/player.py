@@ -12,6 +12,7 @@ import time
 import numpy as np
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
+from rclpy.executors import ExternalShutdownException
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
@@ -83,7 +84,7 @@ def main(a) -> int:
     try:
         play(a.bag, a.rate, a.loop, a.topics or None, a.remap or (), a.start_offset, a.delay,
              a.clock, a.wait_timeout)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RCLError:
         if rclpy.ok():      # a real failure; else Ctrl-C shut the context during a publish
