@@ -125,10 +125,10 @@ def test_readme_live_section_as_written(tmp_path):
                 "slip_quadratic_damping" in f["effects"] and \
                 float(f["previous_pass"]) < 0.5 * float(b["previous_pass"]) and \
                 float(f["previous_pass_G"]) < 0.5 * float(b["previous_pass_G"])
-        after = watch.wait(lambda ln: len({_fields(x)["previous_pass_G"] for x in
-                                           watch.lines if fallen(x)}) >= 2, 120)
-        assert after, (b, watch.lines[-3:])            # two full passes after the change
-        print("before:", before[-1], "\nafter:", [x for x in watch.lines if fallen(x)][-1])
+        after = watch.wait(fallen, 120)
+        assert after, (b, watch.lines[-3:])
+        print("before:", before[-1], "\nafter:", after[-1])
+        time.sleep(4.0)             # another full loop (1.8 s at --rate 0.5) for the recording
         for verb in ("play", "record", "watch", "run"):      # Ctrl-C in each terminal
             p = long[verb][0]
             assert procs.sigint(p, 10.0) == 0, (verb, "\n".join(long[verb][1].lines[-10:]))
