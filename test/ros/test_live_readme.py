@@ -87,6 +87,7 @@ def _full_previous(line):
         int(f["previous_pass_samples"]) >= FULL_PASS and f.get("previous_pass") != "n/a"
 
 
+@pytest.mark.readme("atb-neck param", "atb-neck watch")
 def test_readme_live_section_as_written(tmp_path):
     cmds = readme_commands(TITLE)
     verbs = [shlex.split(c, comments=True)[1] for c in cmds]
