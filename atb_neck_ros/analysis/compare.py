@@ -20,6 +20,9 @@ def compare(run, cfc=DEFAULT_CFC, window=WINDOW) -> dict:
     for name, ch in chs.items():
         sigma = noise_sigma(ch, run.t_ref, run.result.t_on)
         m = channel_metrics(ch, run.t_ref, window, cfc)
+        if "error" in m:            # e.g. a recording cut before the window: say so, no figures
+            out.setdefault("skipped", {})[name] = m["error"]
+            continue
         m["noise_sigma"] = sigma
         out["channels"][name] = m
         out["failure_windows"] += failure_windows(ch, sigma, run.t_ref, cfc=cfc)

@@ -22,6 +22,7 @@ from .channels import (channels, floor_of, noise_sigma, quiet_samples, quiet_seg
 
 FIT_CHANNELS = ("head_fz", "head_fx", "head_rate")
 WINDOW = (-0.02, 0.30)          # s around the time reference scored by the fit
+MIN_SAMPLES = 50                # scored samples a fit needs (≫ the ≤ 10 parameters fitted)
 PENALTY = 1e3                   # whitened residual for a parameter set the model rejects
 
 
@@ -123,6 +124,10 @@ def make_problem(run, window=WINDOW, topic="/head/imu") -> Problem:
         sel = (ch.t >= run.t_ref + window[0]) & (ch.t <= t_end)
         chans.append((name, ch.t[sel], ch.measured[sel], floors[name].sigma))
     n = sum(len(c[1]) for c in chans)
+    if n < MIN_SAMPLES:      # e.g. a recording cut before the impact: nothing to fit against
+        raise UserError(f"{run.bag.path}: {n} measured head samples in the fit window "
+                        f"({window[0] * 1e3:+.0f} to {window[1] * 1e3:+.0f} ms from "
+                        f"{run.ref_label}); a fit needs at least {MIN_SAMPLES}")
     return Problem(run.t[keep], run.drive[keep], chans, run.t_ref, n, noise, floors, drive,
                    _quiet_problem(run, chs, list(floors)))
 

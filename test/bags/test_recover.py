@@ -108,17 +108,18 @@ def test_truncated_bag_every_command_works_or_one_line(tmp_path, capsys):
         runs = {"simulate": ["simulate", bag, "--config", CFG, "-o", tmp_path / f"s{k}"],
                 "compare": ["compare", bag, "--config", CFG, "--json"],
                 "play": ["play", bag, "--rate", "100", "--wait-timeout", "0"],
-                "reindex": ["reindex", bag]}
-        if k == 0:            # the fits (minutes on the whole bag) on the shortest part only
-            runs["diagnose"] = ["diagnose", bag, "--config", CFG, "--json"]
-            runs["report"] = ["report", bag, "--config", CFG, "-o", tmp_path / f"r{k}.html"]
+                "reindex": ["reindex", bag],
+                "diagnose": ["diagnose", bag, "--config", CFG, "--json"],
+                "report": ["report", bag, "--config", CFG, "-o", tmp_path / f"r{k}.html"]}
         outcome = {}
         for name, argv in runs.items():
             code = cli([str(a) for a in argv])
             err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
             assert code in (0, 2), (name, off, code, err)
-            if code == 2:
-                assert len(err) == 1 and err[0].startswith("atb-neck: error: "), (name, err)
+            if code == 2:           # one error line (after any progress lines), no traceback
+                assert err[-1].startswith("atb-neck: error: "), (name, err)
+                assert not any("Traceback" in ln or ln.startswith("atb-neck: error")
+                               for ln in err[:-1]), (name, err)
             elif not outcome:                      # the first reader warns (once a process)
                 assert err and "warning" in err[0] and "recovered" in err[0], (name, err)
             outcome[name] = code
