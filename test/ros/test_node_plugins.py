@@ -66,8 +66,10 @@ def test_plugin_effect_live_in_the_node(ros, tmp_path):
     # the first pass with the mount began mid-record (the model restarts at the change): wait
     # for a whole one
     def with_mount():
-        return list(dict.fromkeys(p for p in passes() if "sensor_mount" in p[1]))
-    assert col.spin_until(lambda: len(with_mount()) >= 2, 60)
+        # a whole pass (≈ 590 scored samples on L7): the first one with the mount began
+        # mid-record; whole passes repeat the same figure, so values cannot count passes
+        return [p for p in previous_passes(col, 550) if "sensor_mount" in p[1]]
+    assert col.spin_until(lambda: len(with_mount()) >= 1, 60)
     after = with_mount()[-1]
     assert after[0] < 0.5 * before[0], (before, after)
     assert procs.sigint(nd, 2.0) == 0

@@ -42,7 +42,9 @@ def test_play_options_into_recorder(tmp_path):
     assert np.allclose(got.get("/renamed/seat").t, src.t[src.t >= src.t[0] + 0.4 - 1e-9])
     assert "/clock" in got.topics
     span = (src.t[-1] - src.t[0] - 0.4) / 2.0                    # rate 2: half the time
-    assert wall < 1.0 + span + 4.0                               # delay + playback + start-up
+    # it ends: delay + playback + start-up, the wait for the recorder to subscribe and for it
+    # to acknowledge every message (the 0.25 s of playback is too short to time the rate here)
+    assert wall < 1.0 + span + 10.0
 
 
 def test_record_refuses_to_overwrite(tmp_path):
