@@ -296,8 +296,10 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     # what the residual left after the best chain looks like (SPEC §8.2)
     end = verdict.pop("_chain_fit", base)
     progress("residual signature")
-    signature = residual_signature(problem, end.spec, structured_channels(problem, end.spec),
-                                   baseline=spec)
+    # the verdict already judged the chain's end channel by channel: reuse those tests
+    judged = verdict.get("completeness", {}).get("by_channel")
+    signature = residual_signature(problem, end.spec,
+                                   structured_channels(problem, end.spec, judged), baseline=spec)
     return {
         "noise": {k: float(v) for k, v in problem.noise.items()},
         "residual_noise": {k: fl.sigma for k, fl in problem.floors.items()},
