@@ -9,6 +9,7 @@ named for /diagnostics rather than mixed silently.
 
 import math
 
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"  # rmw's name for a node whose name is not yet discovered
 LIMIT = 1e6          # |specific force| above this (m/s², ~1e5 G) is not a measurement
 
 OK, NON_FINITE, HUGE, DUPLICATE, BACKWARDS = "ok", "non_finite", "huge", "duplicate", "backwards"
@@ -49,5 +50,7 @@ def publisher_conflict(topic: str, publishers) -> str | None:
     fully qualified node names, one per publisher), else None."""
     if len(publishers) < 2:
         return None
+    named = sorted("(node name not yet discovered)" if UNKNOWN_NODE in p else p
+                   for p in publishers)
     return (f"{len(publishers)} publishers on drive topic {topic} "
-            f"({', '.join(sorted(publishers))}): two streams would mix into one model")
+            f"({', '.join(named)}): two streams would mix into one model")

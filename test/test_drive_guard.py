@@ -27,3 +27,8 @@ def test_publisher_conflict_names_both():
     assert g.publisher_conflict("/seat/imu", ["/player"]) is None
     msg = g.publisher_conflict("/seat/imu", ["/b", "/a"])
     assert "2 publishers" in msg and "/a, /b" in msg
+
+
+def test_publisher_conflict_says_when_a_name_is_not_yet_discovered():
+    msg = g.publisher_conflict("/seat/imu", ["_NODE_NAMESPACE_UNKNOWN_/_NODE_NAME_UNKNOWN_", "/a"])
+    assert "not yet discovered" in msg and "/a" in msg and "_UNKNOWN_" not in msg

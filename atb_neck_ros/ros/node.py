@@ -26,7 +26,6 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -85,6 +84,7 @@ class HeadNeckNode(Node):
         self._install(self.cfg)
         self.add_on_set_parameters_callback(self._on_set)
         self.sub_drive, self.drive_reliable, self.drive_conflict = None, None, None
+        self._names_pending = False
         self._match_drive_qos()
         self.create_timer(0.2, self._match_drive_qos)
         self.sub_meas = self.create_subscription(Imu, self.cfg.measured_topic.lstrip("/"),
@@ -118,14 +118,17 @@ class HeadNeckNode(Node):
         count = self.count_publishers(topic)
         self._qos_polls = getattr(self, "_qos_polls", 0) + 1
         if count == getattr(self, "_drive_publishers", None) and \
-                self._qos_polls % FULL_QOS_CHECK:
+                self._qos_polls % FULL_QOS_CHECK and not self._names_pending:
             return
         self._drive_publishers = count
         infos = self.get_publishers_info_by_topic(topic)
         reliable = bool(infos) and all(
             i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
-        self.drive_conflict = drive_guard.publisher_conflict(topic, [
-            f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos])
+        names = [f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos]
+        # Endpoints are discovered before the node names (ros_discovery_info): ask again
+        # on the next poll until every publisher has a name.
+        self._names_pending = any(drive_guard.UNKNOWN_NODE in n for n in names)
+        self.drive_conflict = drive_guard.publisher_conflict(topic, names)
         if reliable == self.drive_reliable:
             return
         if self.sub_drive is not None:
@@ -376,12 +379,18 @@ def main(args=None):
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except RCLError:
-        if rclpy.ok():      # a real failure; else Ctrl-C shut the context during a publish
+    except Exception:
+        # a real failure while the context is up; after Ctrl-C shut the context, a callback
+        # that was mid-publish or mid-service raises (RCLError, InvalidHandle): a clean stop
+        if rclpy.ok():
             raise
     finally:
         if node is not None:
-            node.destroy_node()
+            try:
+                node.destroy_node()
+            except Exception:
+                if rclpy.ok():
+                    raise
         if rclpy.ok():
             rclpy.try_shutdown()
     return 0

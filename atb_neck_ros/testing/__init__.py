@@ -89,6 +89,16 @@ class Procs:
         except subprocess.TimeoutExpired:
             return None
 
+    @staticmethod
+    def tail(p, lines=20) -> str:
+        """The last ``lines`` of an ended process's piped output (for a failing assertion)."""
+        if p.poll() is None or p.stdout is None:
+            return ""
+        try:
+            return "\n".join(p.stdout.read().splitlines()[-lines:])
+        except (OSError, ValueError):
+            return ""
+
     def stop_all(self):
         for p in self.procs:
             if p.poll() is None:

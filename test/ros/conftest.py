@@ -1,6 +1,6 @@
 """Launch-style tests run real processes over real DDS: on a busy 2-core machine one of them
 can miss a deadline (graph discovery naming a publisher late, a node slow to stop). Each is
-run once more on failure (pytest-rerunfailures, when installed); a second failure fails."""
+run once more on failure (pytest-rerunfailures, pinned in requirements.txt); a second failure fails."""
 
 import importlib.util
 

@@ -49,7 +49,7 @@ def test_colcon_build_and_run(tmp_path):
         rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
         assert fut.result().values[0].string_value == "/seat/imu"
         # it ran from the colcon install, not from the source tree
-        assert procs.sigint(proc, 2.0) == 0
+        assert procs.sigint(proc, 2.0) == 0, procs.tail(proc)
         out = proc.stdout.read()
         assert "driving from /seat/imu" in out
     finally:

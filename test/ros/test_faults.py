@@ -181,9 +181,12 @@ def test_two_drive_publishers_are_an_error_on_diagnostics(ros):
             return [s for s in sts if s.level == DiagnosticStatus.ERROR and
                     "publishers" in s.message]
         assert col.spin_until(lambda: bool(conflict()), 30)
-        msg = conflict()[-1].message
-        print(f"/diagnostics ERROR: {msg}")
-        assert "/atb_neck_test_subscriber" in msg and "/second_drive" in msg
+        print(f"/diagnostics ERROR: {conflict()[-1].message}")
+
+        def named():     # node names are discovered after endpoints; the node asks again
+            msg = conflict()[-1].message if conflict() else ""
+            return "/atb_neck_test_subscriber" in msg and "/second_drive" in msg
+        assert col.spin_until(named, 10), conflict()[-1].message
         other.destroy_publisher(pub2)
         n = len(col.msgs["/diagnostics"])
         assert col.spin_until(lambda: len(col.msgs["/diagnostics"]) > n + 3 and

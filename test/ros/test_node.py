@@ -54,7 +54,7 @@ def test_one_output_per_drive_sample_equal_to_simulate(ros):
     expected = run(config.load(CFG), BAG).result
     got = np.array([m.linear_acceleration.z for m in col.msgs["/predicted/head/imu"]])
     assert np.max(np.abs(got - expected.head_fz)) < 1e-9
-    assert procs.sigint(nd, 2.0) == 0
+    assert procs.sigint(nd, 2.0) == 0, procs.tail(nd)
 
 
 def test_bad_config_one_line_nonzero(ros, tmp_path):
@@ -121,7 +121,7 @@ def test_fuzzed_drive_never_crashes_or_publishes_nonfinite(ros):
     # 4 of every 12 paced samples are NaN/Inf/duplicate/huge: 200 sent; allow for a few lost
     assert int(diag["samples_rejected"]) >= 100
     assert int(diag["samples_received"]) <= sent
-    assert procs.sigint(nd, 2.0) == 0
+    assert procs.sigint(nd, 2.0) == 0, procs.tail(nd)
 
 
 def test_live_parameter_change_refused_and_accepted(ros):
@@ -142,7 +142,7 @@ def test_live_parameter_change_refused_and_accepted(ros):
     bad = set_("effects.slip_joint.k1", -5.0)
     assert not bad.successful and "effects.slip_joint.k1" in bad.reason
     assert set_("effects.slip_joint.k1", 9000.0).successful
-    assert procs.sigint(nd, 2.0) == 0
+    assert procs.sigint(nd, 2.0) == 0, procs.tail(nd)
 
 
 @pytest.mark.readme("atb-neck replay")
@@ -196,4 +196,4 @@ def test_watch_the_error_fall_live(ros, tmp_path):
     assert col.spin_until(lambda: any("slip_quadratic_damping" in p[1] for p in passes()), 30)
     after = [p for p in passes() if "slip_quadratic_damping" in p[1]][-1]
     assert after[0] < 0.5 * before[0], (before, after)
-    assert procs.sigint(nd, 2.0) == 0
+    assert procs.sigint(nd, 2.0) == 0, procs.tail(nd)

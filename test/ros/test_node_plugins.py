@@ -72,7 +72,7 @@ def test_plugin_effect_live_in_the_node(ros, tmp_path):
     assert col.spin_until(lambda: len(with_mount()) >= 1, 60)
     after = with_mount()[-1]
     assert after[0] < 0.5 * before[0], (before, after)
-    assert procs.sigint(nd, 2.0) == 0
+    assert procs.sigint(nd, 2.0) == 0, procs.tail(nd)
 
 
 def test_broken_plugin_stops_the_node_with_one_line(tmp_path):

@@ -32,7 +32,7 @@ def test_play_options_into_recorder(tmp_path):
         assert play.returncode == 0, text
         assert "lateness median" in text
         time.sleep(1.0)
-        assert procs.sigint(rec, 5.0) == 0
+        assert procs.sigint(rec, 5.0) == 0, procs.tail(rec)
     finally:
         procs.stop_all()
     src = bagio.read_bag(BAG).get("/seat/imu")

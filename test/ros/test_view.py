@@ -146,7 +146,7 @@ def test_view_streams_a_bag_with_play_controls(sim):
         assert len(again) >= 50 and min(ns for _, ns, _ in again) >= mid
         assert [ns for _, ns, _ in again] == sorted(ns for _, ns, _ in again)
         client.ws.close()
-        assert procs.sigint(view, 5.0) == 0
+        assert procs.sigint(view, 5.0) == 0, procs.tail(view)
     finally:
         procs.stop_all()
 
@@ -200,8 +200,8 @@ def test_view_live_forwards_the_running_node():
         diags = [client.decode(t, p) for t, _, p in got if t == "/diagnostics"]
         assert diags and all(s.name for d in diags for s in d.status)
         client.ws.close()
-        assert procs.sigint(view, 5.0) == 0
-        assert procs.sigint(node, 3.0) == 0
+        assert procs.sigint(view, 5.0) == 0, procs.tail(view)
+        assert procs.sigint(node, 3.0) == 0, procs.tail(node)
     finally:
         procs.stop_all()
 
