@@ -23,14 +23,18 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import struct
+import threading
 import time
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ["ROS_DOMAIN_ID"] = str(200 + os.getpid() % 30)
 
 import rclpy  # noqa: E402
+import rclpy.executors  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
 
+from atb_neck_ros.ros import data_path  # noqa: E402
 from atb_neck_ros.ros.node import OUT_QOS  # noqa: E402
 from atb_neck_ros.ros.replay import stop  # noqa: E402
 
@@ -38,6 +42,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from drive_load import Publisher  # noqa: E402
 
+STAMP = struct.Struct("<iI")
 NODE = ["-m", "atb_neck_ros.ros.node"]
 TRACED = [os.path.join(HERE, "node_trace.py")]
 ECHO = [os.path.join(HERE, "echo_node.py")]
@@ -51,30 +56,46 @@ def run_against(cmd, n, rate_hz, env=None):
     proc = subprocess.Popen([sys.executable, *cmd], cwd=os.path.dirname(HERE),
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True, env=env)
+    # The driver must not take a core from what it measures (2 cores here): the drive is
+    # published on a sleeping schedule and the receipts are taken by a second node whose
+    # executor blocks in its own thread (woken by DDS), instead of one busy-spinning loop.
     node = rclpy.create_node("atb_neck_bench_driver")
+    rx = rclpy.create_node("atb_neck_bench_receiver")
     sent, got = {}, {}
 
-    def on_pred(m):
-        got[m.header.stamp.sec * 10**9 + m.header.stamp.nanosec] = time.perf_counter()
-    node.create_subscription(Imu, "/predicted/head/imu", on_pred, OUT_QOS)
+    def on_pred(data):      # raw CDR: the stamp at bytes 4..12 (no rclpy decoding)
+        sec, nsec = STAMP.unpack_from(data, 4)
+        got[sec * 10**9 + nsec] = time.perf_counter()
+    sub = rx.create_subscription(Imu, "/predicted/head/imu", on_pred, OUT_QOS, raw=True)
+    executor = rclpy.executors.SingleThreadedExecutor()
+    executor.add_node(rx)
+    # the node's own lean wait (ros/data_path.py): rclpy's executor wake costs more than the
+    # receipt, and this process shares the 2 cores with what it measures
+    stopping = threading.Event()
+    receiver = threading.Thread(target=data_path.spin, daemon=True,
+                                args=(executor, lambda: (sub,), stopping.is_set))
+    receiver.start()
     drive = Publisher(node, "/seat/imu", rate_hz)
     try:
         end = time.monotonic() + 30
         while time.monotonic() < end and (drive.pub.get_subscription_count() == 0 or
-                                          node.count_publishers("/predicted/head/imu") == 0):
-            rclpy.spin_once(node, timeout_sec=0.05)
+                                          rx.count_publishers("/predicted/head/imu") == 0):
+            time.sleep(0.05)
         time.sleep(1.0)                                    # let the node switch QoS
-        for _ in range(10):
-            rclpy.spin_once(node, timeout_sec=0.05)
-        drive.run(n, on_sent=lambda k, ns, tp: sent.__setitem__(ns, tp))
+        drive.run(n, on_sent=lambda k, ns, tp: sent.__setitem__(ns, tp),
+                  spin="sleep")
         end = time.monotonic() + 3
         while time.monotonic() < end and len(got) < n:
-            rclpy.spin_once(node, timeout_sec=0.01)
+            time.sleep(0.01)
     finally:
+        stopping.set()
+        receiver.join(2.0)
+        rx.destroy_node()
         node.destroy_node()
         stop(proc)
-    lat = sorted((got[k] - sent[k]) * 1e3 for k in sent if k in got)
-    return {"dropped": n - len(lat), "median_ms": statistics.median(lat) if lat else None,
+    series = [(sent[k], (got[k] - sent[k]) * 1e3) for k in sent if k in got]
+    lat = sorted(v for _, v in series)
+    return {"series": series, "dropped": n - len(lat), "median_ms": statistics.median(lat) if lat else None,
             "p99_ms": _pct(lat, 0.99), "p999_ms": _pct(lat, 0.999),
             "max_ms": lat[-1] if lat else None}
 

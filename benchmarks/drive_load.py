@@ -82,7 +82,8 @@ def corrupt(k: int, sample: tuple) -> tuple:
 class Publisher:
     """Publishes the seat-drop drive at ``rate`` Hz on ``topic`` (reliable, as the node's
     outputs), busy-waiting on a perf_counter schedule; ``on_sent(k, stamp_ns, t_perf)`` per
-    sample, ``spin(node)`` between samples lets the caller receive."""
+    sample, ``spin()`` between samples lets the caller receive; ``spin="sleep"`` sleeps until
+    each sample is due (the caller receives in another thread)."""
 
     def __init__(self, node, topic="/seat/imu", rate=1000.0, transform=corrupt):
         from sensor_msgs.msg import Imu
@@ -102,8 +103,10 @@ class Publisher:
         t0 = time.perf_counter()
         for k, ns in enumerate(stamps.tolist()):
             due = t0 + k * period_ns * 1e-9
-            while time.perf_counter() < due:
-                if spin is not None:
+            while (now := time.perf_counter()) < due:
+                if spin == "sleep":          # the OS wakes us ≈0.06 ms late: stamps are exact
+                    time.sleep(due - now)
+                elif spin is not None:
                     spin()
                 else:
                     rclpy.spin_once(self.node, timeout_sec=0)

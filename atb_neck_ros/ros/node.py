@@ -28,11 +28,13 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParam
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 
 from .. import config as cfgmod
 from .. import drive_guard
+from . import data_path
 from ..analysis.live import RunningError, noise_values
 from ..errors import UserError
 from ..injury import DRIFilter, margins, tolerance_set
@@ -88,14 +90,14 @@ class HeadNeckNode(Node):
         self._match_drive_qos()
         self.create_timer(0.2, self._match_drive_qos)
         self.sub_meas = self.create_subscription(Imu, self.cfg.measured_topic.lstrip("/"),
-                                                 self._on_measured, DRIVE_QOS)
+                                                 self._on_measured_cdr, DRIVE_QOS, raw=True)
         self.pub_imu = self.create_publisher(Imu, "predicted/head/imu", OUT_QOS)
         self.pub_joint = self.create_publisher(JointState, "predicted/neck/joint_states", OUT_QOS)
         self.pub_load = self.create_publisher(WrenchStamped, "predicted/neck/load", OUT_QOS)
         self.pub_margin = self.create_publisher(WrenchStamped, "predicted/injury/margin", OUT_QOS)
         self.pub_resid = self.create_publisher(Imu, "predicted/head/residual", OUT_QOS)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.out = conv.OutputMessages()
+        self.out = conv.OutputCDR()
         self.received = self.rejected = self.dropped = self.resets = 0
         self.rejected_by, self.resets_backwards = {}, 0     # exact counts per reason
         self.step_times = deque(maxlen=STEP_TIMES)
@@ -134,7 +136,7 @@ class HeadNeckNode(Node):
         if self.sub_drive is not None:
             self.destroy_subscription(self.sub_drive)
         qos = DRIVE_RELIABLE_QOS if reliable else DRIVE_QOS
-        self.sub_drive = self.create_subscription(Imu, topic, self._on_drive, qos)
+        self.sub_drive = self.create_subscription(Imu, topic, self._on_drive_cdr, qos, raw=True)
         self.drive_reliable = reliable
 
     # -- configuration -------------------------------------------------------------------
@@ -200,11 +202,22 @@ class HeadNeckNode(Node):
         self.rejected += 1
         self.rejected_by[reason] = self.rejected_by.get(reason, 0) + 1
 
+    def _on_drive_cdr(self, data: bytes):
+        """The drive subscription's callback: CDR bytes decoded in place (conversions.py)."""
+        d = conv.imu_from_cdr(data)
+        if d is None:                            # big-endian or odd: rclpy decodes it
+            return self._on_drive(deserialize_message(data, Imu))
+        self._drive(d[0], d[1], *d[2])
+
     def _on_drive(self, msg: Imu):
+        a = msg.linear_acceleration
+        self._drive(msg.header.stamp.sec, msg.header.stamp.nanosec, a.x, a.y, a.z)
+
+    def _drive(self, sec: int, nsec: int, ax: float, ay: float, az: float):
+        """One drive sample: stamp (sec, nanosec), seat specific force (m/s²)."""
         tic = time.perf_counter()
         self.received += 1
-        a = msg.linear_acceleration
-        t = conv.stamp_s(msg)
+        t, ns = sec + nsec * 1e-9, sec * 1_000_000_000 + nsec
         if self.pending is not None:
             cfg, self.pending = self.pending, None
             self._keep_pass_error()
@@ -212,9 +225,9 @@ class HeadNeckNode(Node):
             self.state, self.last_event = "reset", "parameters changed: model rebuilt"
             # where the new model starts, so a recording can be split into passes
             self.model_changes += 1
-            self.model_since_ns, self.model_change = conv.stamp_ns(msg), self.pending_change
+            self.model_since_ns, self.model_change = ns, self.pending_change
             self.pending_change = ""
-        verdict = drive_guard.classify(t, a.x, a.y, a.z, self.last_t)
+        verdict = drive_guard.classify(t, ax, ay, az, self.last_t)
         if verdict in drive_guard.REJECTED:      # NaN/Inf, huge, duplicated stamp
             self._reject(verdict)
             return
@@ -230,7 +243,7 @@ class HeadNeckNode(Node):
             if 0.0 < dt and (self.dt_nominal is None or dt < self.dt_nominal):
                 self.dt_nominal = dt
         try:
-            row = self.sim.step(t, a.x, a.y, a.z)
+            row = self.sim.step(t, ax, ay, az)
         except (UserError, ValueError, ZeroDivisionError, OverflowError) as e:
             self._reject("model_step")
             self.sim.reset()
@@ -243,7 +256,7 @@ class HeadNeckNode(Node):
             return
         self.last_t = t
         self.state = "running"
-        dri_value = self.dri.step(t, a.z)
+        dri_value = self.dri.step(t, az)
         fx, fz, my = row[FIELD["neck_fx"]], row[FIELD["neck_fz"]], row[FIELD["neck_my"]]
         ax, sh, mo, nm = margins(fx, fz, my, self.tol)
         margin = (ax, sh, mo, nm, self.tol.dri_limit - dri_value)
@@ -254,30 +267,36 @@ class HeadNeckNode(Node):
         self.nij = self.tol.nij_limit - nm
         self.margin = margin
         fields = predicted_fields(row, self.margin)
-        stamp = msg.header.stamp
-        m_imu, m_joint, m_load, m_margin = self.out.fill(stamp, fields)
+        m_imu, m_joint, m_load, m_margin = self.out.fill(sec, nsec, fields)
         self.pub_imu.publish(m_imu)
         self.pub_joint.publish(m_joint)
         self.pub_load.publish(m_load)
         self.pub_margin.publish(m_margin)
         active = self.sim.t_on is not None and t >= self.sim.t_on
-        res = self.errors.add_predicted(conv.stamp_ns(msg), (row[FIELD["head_fx"]],
+        res = self.errors.add_predicted(ns, (row[FIELD["head_fx"]],
                                         row[FIELD["head_fz"]], row[FIELD["head_rate"]]), active)
         if res is not None:
-            self._publish_residual(stamp, res)
+            self.pub_resid.publish(self.out.fill_residual(sec, nsec, res))
         self.step_times.append(time.perf_counter() - tic)
+
+    def _on_measured_cdr(self, data: bytes):
+        d = conv.imu_from_cdr(data)
+        if d is None:
+            return self._on_measured(deserialize_message(data, Imu))
+        sec, nsec, (ax, _, az), (_, wy, _) = d
+        self._measured(sec, nsec, ax, az, wy)
 
     def _on_measured(self, msg: Imu):
         a, w = msg.linear_acceleration, msg.angular_velocity
-        vals = (a.x, a.z, w.y)
-        if not all(math.isfinite(v) for v in vals):
-            return
-        res = self.errors.add_measured(conv.stamp_ns(msg), vals)
-        if res is not None:
-            self._publish_residual(msg.header.stamp, res)
+        self._measured(msg.header.stamp.sec, msg.header.stamp.nanosec, a.x, a.z, w.y)
 
-    def _publish_residual(self, stamp, res):
-        self.pub_resid.publish(self.out.fill_residual(stamp, res))
+    def _measured(self, sec, nsec, ax, az, wy):
+        """One measured head sample: specific force x, z (m/s²), pitch rate (rad/s)."""
+        if not (math.isfinite(ax) and math.isfinite(az) and math.isfinite(wy)):
+            return
+        res = self.errors.add_measured(sec * 1_000_000_000 + nsec, (ax, az, wy))
+        if res is not None:
+            self.pub_resid.publish(self.out.fill_residual(sec, nsec, res))
 
     def _publish_diagnostics(self):
         # runs in the data path every 0.2 s (≈ 0.2 ms of CPU, bench_node.py --trace): the
@@ -370,10 +389,11 @@ def main(args=None):
         gc.collect()
         gc.freeze()
         # SingleThreadedExecutor by measurement: under rclpy.experimental.EventsExecutor this
-        # node was still running 3 s after SIGINT (SIGKILL needed), so it is not used
+        # node was still running 3 s after SIGINT (SIGKILL needed), so it is not used; the
+        # drive and measured streams bypass its per-wake cost (data_path.py)
         executor = rclpy.executors.SingleThreadedExecutor()
         executor.add_node(node)
-        executor.spin()
+        data_path.spin(executor, lambda: (node.sub_drive, node.sub_meas))
     except UserError as e:
         print(f"head_neck_node: error: {e}", file=sys.stderr)
         return 2

@@ -1,0 +1,73 @@
+"""The node's CDR data path (ros/conversions.py) against rclpy's own serialisation: the bytes
+the node publishes decode to the very messages the object path builds, equal byte for byte
+except CDR padding (which rclpy leaves uninitialised), and the drive decoder reads what rclpy
+wrote for any frame id length."""
+
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
+from rclpy.serialization import deserialize_message, serialize_message
+from sensor_msgs.msg import Imu
+
+from atb_neck_ros.bagio import cdr
+from atb_neck_ros.messages import predicted_fields
+from atb_neck_ros.model.simulator import FIELD
+from atb_neck_ros.ros import conversions as conv
+
+TYPES = ("sensor_msgs/msg/Imu", "sensor_msgs/msg/JointState",
+         "geometry_msgs/msg/WrenchStamped", "geometry_msgs/msg/WrenchStamped")
+
+
+def _field_bytes(layout):
+    """Mask of the bytes a layout's fields cover (the rest is padding)."""
+    mask = np.zeros(layout.size, bool)
+    for name in layout.dtype.names:
+        dt, off = layout.dtype.fields[name][:2]
+        mask[off:off + dt.itemsize] = True
+    return mask
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_predicted_cdr_is_rclpy_serialisation(seed):
+    rng = np.random.default_rng(seed)
+    fields = predicted_fields(rng.normal(size=len(FIELD)) * 10.0 ** rng.integers(-3, 4),
+                              tuple(rng.normal(size=5)))
+    sec, nsec = int(rng.integers(0, 2**31)), int(rng.integers(0, 10**9))
+    objects = conv.OutputMessages().fill(Time(sec=sec, nanosec=nsec), fields)
+    packed = conv.OutputCDR().fill(sec, nsec, fields)
+    for msg, data, msgtype in zip(objects, packed, TYPES):
+        assert isinstance(data, bytes)
+        assert deserialize_message(data, type(msg)) == msg
+        ref = serialize_message(msg)
+        layout = cdr.layout_of(msgtype, data)
+        assert layout is not None and len(ref) == len(data) == layout.size
+        keep = _field_bytes(layout)
+        assert np.array_equal(np.frombuffer(ref, np.uint8)[keep],
+                              np.frombuffer(data, np.uint8)[keep])
+        assert not any(np.frombuffer(data, np.uint8)[~keep])      # our padding is zero
+
+
+def test_residual_cdr_is_rclpy_serialisation():
+    res = (1.25, -3.5, 0.75)
+    msg = conv.OutputMessages().fill_residual(Time(sec=3, nanosec=7), res)
+    assert deserialize_message(conv.OutputCDR().fill_residual(3, 7, res), Imu) == msg
+
+
+@pytest.mark.parametrize("frame", ["", "s", "seat", "seat_imu", "a" * 13, "ü-frame"])
+def test_drive_decoder_reads_rclpy_bytes(frame):
+    m = Imu()
+    m.header.frame_id = frame
+    m.header.stamp.sec, m.header.stamp.nanosec = 1_700_000_000, 999_999_999
+    m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z = 1.5, -2.0, 98.1
+    m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z = 0.1, -0.2, 0.3
+    m.orientation.w = 1.0
+    m.linear_acceleration_covariance[0] = 7.0
+    sec, nsec, lin, ang = conv.imu_from_cdr(serialize_message(m))
+    assert (sec, nsec) == (1_700_000_000, 999_999_999)
+    assert lin == (1.5, -2.0, 98.1) and ang == (0.1, -0.2, 0.3)
+
+
+def test_drive_decoder_refuses_what_it_cannot_read():
+    data = serialize_message(Imu())
+    assert conv.imu_from_cdr(b"\x00\x00" + data[2:]) is None     # big endian: rclpy's job
+    assert conv.imu_from_cdr(data[:40]) is None                   # truncated
