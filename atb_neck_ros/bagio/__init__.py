@@ -21,6 +21,7 @@ import yaml
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, \
     QosTime
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.rosbag2 import writer as _rosbags_writer
 from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.typesys import Stores, get_typestore
 
@@ -34,6 +35,24 @@ _INF = QosTime(2147483647, 4294967295)
 QOS_RELIABLE = Qos(QosHistory.KEEP_LAST, 100, QosReliability.RELIABLE, QosDurability.VOLATILE,
                    _INF, _INF, QosLiveliness.AUTOMATIC, _INF, False)
 MAX_BAD_FRACTION = 0.01   # isolated bad samples up to this fraction are skipped and counted
+
+
+class _CYAML:
+    """``ruamel.yaml.YAML(typ="safe")`` as rosbags' writer uses it (``default_flow_style``,
+    ``dump(data, stream)``), on PyYAML's C emitter. rosbags dumps each connection's QoS and
+    the metadata through ruamel's pure-Python emitter: 0.22 s of a 0.55 s ``simulate`` of a
+    30 s bag here (cProfile), for the same data (test/bags/test_bag_metadata.py reads it)."""
+
+    def __init__(self, typ="safe"):
+        self.default_flow_style = False
+
+    def dump(self, data, stream):
+        stream.write(yaml.dump(data, Dumper=getattr(yaml, "CSafeDumper", yaml.SafeDumper),
+                               default_flow_style=self.default_flow_style, sort_keys=False))
+
+
+_C_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)     # metadata we or rosbag2 wrote
+_rosbags_writer.YAML = _CYAML         # the writer module's name only; readers keep theirs
 
 
 @dataclass
@@ -249,7 +268,7 @@ def read_bag(path, topics=None, keep_raw: bool = False, recorded_order: bool = F
         if not meta.exists():
             raise UserError(f"{path}: not a rosbag2 bag (no metadata.yaml)")
         try:
-            info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
+            info = yaml.load(meta.read_text(), Loader=_C_LOADER)["rosbag2_bagfile_information"]
             custom = dict(info.get("custom_data") or {})
         except Exception as e:  # noqa: BLE001 - any metadata defect is the same user error
             raise UserError(f"{meta}: unreadable bag metadata ({e})") from None

@@ -30,7 +30,8 @@ class ToleranceSet:
 
 @lru_cache(maxsize=None)
 def tolerance_sets() -> dict:
-    doc = yaml.safe_load((Path(__file__).with_name("tolerances.yaml")).read_text())
+    doc = yaml.load(Path(__file__).with_name("tolerances.yaml").read_text(),
+                    Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
     out = {}
     for name, d in doc.items():
         ic, al, ml, risk = d["nij_intercepts"], d["axial_limits"], d["moment_limits"], d["risk"]

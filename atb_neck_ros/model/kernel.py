@@ -115,6 +115,51 @@ def run(model, t, f, x0, t_on):
     return out, (None if math.isnan(t_on) else float(t_on))
 
 
+def initial_state(model, t, fx, fy, fz):
+    """(the 8-value state at static equilibrium under the first drive sample, t_on or None):
+    the kernel's Newton solve, else Simulator._equilibrium (hybr, relaxation)."""
+    from .simulator import Simulator
+    filt = tuple(model.drive_filter.init(fx, fz)) if model.drive_filter else (0.0, 0.0)
+    q = equilibrium(model, t, fx, fz)
+    if q is None:                       # no stable Newton root: hybr, else the relaxation
+        sim = Simulator(model)
+        q = sim._expand(sim._equilibrium(t, fx, fz))[:3]
+    t_on = t if math.sqrt(fx * fx + fy * fy + fz * fz) > model.spec.onset_threshold else None
+    return tuple(q) + (0.0, 0.0, 0.0) + filt, t_on
+
+
+class Stepper:
+    """Simulator.body_step's streaming API on the compiled step (the node's path for library
+    models: a compiled sample costs a few µs against ≈ 0.1–0.2 ms in Python here)."""
+
+    def __init__(self, model):
+        self.model, self.P = model, pack(model)
+        self._step = _kernel()[2]
+        self.work, self.row = np.empty((5, N_STATE)), np.empty(N_OUT)
+        self.reset()
+
+    def reset(self):
+        self.x, self.t_on, self._last = None, None, None
+
+    def body_step(self, t, fx, fy, fz) -> tuple:
+        if self.x is None:
+            x0, self.t_on = initial_state(self.model, t, fx, fy, fz)
+            self.x, self.u0 = np.array(x0), x0[6]
+            _kernel()[0](np.array([t]), np.array([[fx, fy, fz]]), self.x,     # row 0 only
+                         np.nan if self.t_on is None else self.t_on, self.P,
+                         self.row.reshape(1, -1))
+        else:
+            t0, fx0, fz0, m0 = self._last
+            if not t - t0 > 0.0:
+                raise ValueError(f"drive stamps must increase (got {t!r} after {t0!r})")
+            t_on = self._step(self.P, self.x, t0, fx0, fz0, m0, t, fx, fy, fz,
+                              np.nan if self.t_on is None else self.t_on, self.u0,
+                              self.work, self.row)
+            self.t_on = None if math.isnan(t_on) else t_on
+        self._last = (t, fx, fz, math.sqrt(fx * fx + fy * fy + fz * fz))
+        return tuple(self.row.tolist())
+
+
 def _kernel():
     global _RUN, _NUMBA
     if _RUN is None and _NUMBA is not False:
@@ -146,12 +191,12 @@ def _compile(numba):
     import inspect
     for name, fn in _PY.items():
         if name not in ("simulate_kernel", "equilibrium_kernel"):
-            globals()[name] = register_jitable(fn)
+            globals()[name] = register_jitable(fn)      # step_kernel too: simulate's body
     if "theta0" in inspect.signature(atb_torque).parameters:
         globals()["pitch"] = globals()["pitch_theta0"]
     stamp = _dependency_stamp()
     out = []
-    for name in ("simulate_kernel", "equilibrium_kernel"):
+    for name in ("simulate_kernel", "equilibrium_kernel", "step_kernel"):
         try:
             fn = numba.njit(cache=True, error_model="numpy")(_PY[name])
             mark = Path(fn._cache._cache_path) / f"{name}.deps"
@@ -333,46 +378,54 @@ def output_row(P, t, x, fx, fz, t_on, u0, row):
     row[22] = act
 
 
+def step_kernel(P, x, t0, fx0, fz0, m_prev, t1, fx1, fy1, fz1, t_on, u0, work, row):
+    """One drive sample, as Simulator.body_step: the onset (interpolated where |f| crosses
+    the threshold between samples), RK4 substeps from t0 to t1 on the drive interpolated
+    linearly (``x`` advanced in place; ``work``: 5×N_STATE scratch), the output row into
+    ``row``. Returns t_on (NaN before the onset). The caller checks t1 > t0."""
+    dt = t1 - t0
+    mag = math.sqrt(fx1 * fx1 + fy1 * fy1 + fz1 * fz1)
+    if math.isnan(t_on) and mag > P[THRESHOLD]:
+        t_on = t0 + dt * (P[THRESHOLD] - m_prev) / (mag - m_prev)
+    k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]
+    n = max(1, math.ceil(dt / P[MAX_STEP] - 1e-9))
+    h = dt / n
+    gx, gz = (fx1 - fx0) / dt, (fz1 - fz0) / dt
+    for k in range(n):
+        ta = k * h
+        tm, tb = ta + 0.5 * h, ta + h
+        rate(P, x, t0 + ta, fx0 + gx * ta, fz0 + gz * ta, t_on, k1)
+        for j in range(N_STATE):
+            xt[j] = x[j] + 0.5 * h * k1[j]
+        rate(P, xt, t0 + tm, fx0 + gx * tm, fz0 + gz * tm, t_on, k2)
+        for j in range(N_STATE):
+            xt[j] = x[j] + 0.5 * h * k2[j]
+        rate(P, xt, t0 + tm, fx0 + gx * tm, fz0 + gz * tm, t_on, k3)
+        for j in range(N_STATE):
+            xt[j] = x[j] + h * k3[j]
+        rate(P, xt, t0 + tb, fx0 + gx * tb, fz0 + gz * tb, t_on, k4)
+        h6 = h / 6.0
+        for j in range(N_STATE):
+            x[j] = x[j] + h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+    output_row(P, t1, x, fx1, fz1, t_on, u0, row)
+    return t_on
+
+
 def simulate_kernel(t, f, x0, t_on, P, out):
-    """Simulator.step over every sample: onset, RK4 substeps, output rows. Returns
-    (0 or the index of a non-increasing stamp, t_on or NaN). A non-finite state fills the
-    remaining rows with NaN (the fits score them as rejected)."""
+    """Simulator.step over every sample (step_kernel per sample). Returns (0 or the index
+    of a non-increasing stamp, t_on or NaN). A non-finite state fills the remaining rows
+    with NaN (the fits score them as rejected)."""
     x = x0.copy()
     u0 = x0[6]
-    thr = P[THRESHOLD]
-    k1, k2, k3, k4, xt = (np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE),
-                          np.empty(N_STATE), np.empty(N_STATE))
+    work = np.empty((5, N_STATE))
     output_row(P, t[0], x, f[0, 0], f[0, 2], t_on, u0, out[0])
     m_prev = math.sqrt(f[0, 0] ** 2 + f[0, 1] ** 2 + f[0, 2] ** 2)
     for i in range(1, len(t)):
-        t0, fx0, fz0 = t[i - 1], f[i - 1, 0], f[i - 1, 2]
-        fx1, fy1, fz1 = f[i, 0], f[i, 1], f[i, 2]
-        dt = t[i] - t0
-        if not dt > 0.0:
+        if not t[i] - t[i - 1] > 0.0:
             return i, t_on
-        mag = math.sqrt(fx1 * fx1 + fy1 * fy1 + fz1 * fz1)
-        if math.isnan(t_on) and mag > thr:
-            t_on = t0 + dt * (thr - m_prev) / (mag - m_prev)
-        m_prev = mag
-        n = max(1, math.ceil(dt / P[MAX_STEP] - 1e-9))
-        h = dt / n
-        gx, gz = (fx1 - fx0) / dt, (fz1 - fz0) / dt
-        for k in range(n):
-            ta = k * h
-            tm, tb = ta + 0.5 * h, ta + h
-            rate(P, x, t0 + ta, fx0 + gx * ta, fz0 + gz * ta, t_on, k1)
-            for j in range(N_STATE):
-                xt[j] = x[j] + 0.5 * h * k1[j]
-            rate(P, xt, t0 + tm, fx0 + gx * tm, fz0 + gz * tm, t_on, k2)
-            for j in range(N_STATE):
-                xt[j] = x[j] + 0.5 * h * k2[j]
-            rate(P, xt, t0 + tm, fx0 + gx * tm, fz0 + gz * tm, t_on, k3)
-            for j in range(N_STATE):
-                xt[j] = x[j] + h * k3[j]
-            rate(P, xt, t0 + tb, fx0 + gx * tb, fz0 + gz * tb, t_on, k4)
-            h6 = h / 6.0
-            for j in range(N_STATE):
-                x[j] = x[j] + h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        t_on = step_kernel(P, x, t[i - 1], f[i - 1, 0], f[i - 1, 2], m_prev, t[i], f[i, 0],
+                           f[i, 1], f[i, 2], t_on, u0, work, out[i])
+        m_prev = math.sqrt(f[i, 0] ** 2 + f[i, 1] ** 2 + f[i, 2] ** 2)
         finite = True
         for j in range(N_STATE):
             if not math.isfinite(x[j]):
@@ -380,7 +433,6 @@ def simulate_kernel(t, f, x0, t_on, P, out):
         if not finite:
             out[i:, :] = np.nan
             return 0, t_on
-        output_row(P, t[i], x, fx1, fz1, t_on, u0, out[i])
     return 0, t_on
 
 
@@ -455,4 +507,31 @@ def equilibrium_kernel(P, fx, fz, t, tol, q):
 
 _PY = {name: globals()[name] for name in (
     "atb_torque", "pitch", "pitch_theta0", "slip_force", "chain", "solve", "torso", "accel",
-    "rate", "output_row", "static_residual", "equilibrium_kernel", "simulate_kernel")}
+    "rate", "output_row", "static_residual", "equilibrium_kernel", "step_kernel",
+    "simulate_kernel")}
+
+
+def warm() -> bool:
+    """Compile (or load) every kernel function once on a small library model, so the numba
+    cache is filled at install time (scripts/venv) rather than in a user's first command or
+    the node's start-up. False when numba is unavailable."""
+    from . import build
+    from ..config import default_config
+    if _kernel() is None:
+        return False
+    model = build(default_config().spec)
+    t = np.arange(3) * 1e-3
+    f = np.tile([0.0, 0.0, 9.80665], (3, 1))
+    x0, t_on = initial_state(model, 0.0, 0.0, 0.0, 9.80665)
+    run(model, t, f, x0, t_on)
+    st = Stepper(model)
+    for tk, fk in zip(t.tolist(), f.tolist()):
+        st.body_step(tk, *fk)
+    return True
+
+
+if __name__ == "__main__":
+    import time as _time
+    _tic = _time.perf_counter()
+    print(f"compiled kernel {'ready' if warm() else 'unavailable (no numba)'} "
+          f"({_time.perf_counter() - _tic:.1f} s)")

@@ -55,8 +55,15 @@ FIELD = {name: i for i, name in enumerate(OUTPUT_FIELDS)}
 class Simulator:
     """Streaming model: :meth:`reset`, then :meth:`step` once per drive sample."""
 
-    def __init__(self, model: Model, general: bool = False):
+    def __init__(self, model: Model, general: bool = False, compiled: bool = False):
+        """``compiled``: step a library model in the compiled kernel (kernel.Stepper, equal to
+        this Python step to 1e-12, test/model/test_kernel.py); the node's choice."""
         self.model = model
+        self._stepper = None
+        if compiled and not general:
+            from . import kernel
+            if kernel.supports(model):
+                self._stepper = kernel.Stepper(model)
         seg, free, terms, filt = model.segments, model.free, model.terms, model.drive_filter
         t_s, t_1, t_2 = terms
         n = len(free)
@@ -240,6 +247,8 @@ class Simulator:
         self._t = self._fx = self._fz = self._mag = None
         self.t_on = None
         self._sensors.reset()
+        if self._stepper is not None:
+            self._stepper.reset()
 
     def step(self, t: float, fx: float, fy: float, fz: float) -> tuple:
         """Advance to drive sample (t s, specific force (fx, fy, fz) m/s², seat frame).
@@ -253,6 +262,10 @@ class Simulator:
 
     def body_step(self, t: float, fx: float, fy: float, fz: float) -> tuple:
         """:meth:`step` without the measurement effects: the body's own motion."""
+        if self._stepper is not None:
+            row = self._stepper.body_step(t, fx, fy, fz)
+            self.t_on = self._stepper.t_on
+            return row
         mag = math.sqrt(fx * fx + fy * fy + fz * fz)
         thr = self.model.spec.onset_threshold
         if self._x is None:
@@ -374,16 +387,8 @@ def simulate(model: Model, t: np.ndarray, f: np.ndarray, compiled: bool = True) 
     if len(t) == 0:
         raise UserError("the drive has no samples")
     if compiled and kernel.supports(model):
-        fx, fy, fz = (float(v) for v in f[0])
-        filt = tuple(model.drive_filter.init(fx, fz)) if model.drive_filter else (0.0, 0.0)
-        q = kernel.equilibrium(model, float(t[0]), fx, fz)
-        if q is None:                   # no stable Newton root: hybr, else the relaxation
-            sim = Simulator(model)
-            x = sim._equilibrium(float(t[0]), fx, fz)
-            q = sim._expand(x)[:3]
-        mag = math.sqrt(fx * fx + fy * fy + fz * fz)
-        t_on = float(t[0]) if mag > model.spec.onset_threshold else None
-        out, t_on = kernel.run(model, t, f, tuple(q) + (0.0, 0.0, 0.0) + filt, t_on)
+        x0, t_on = kernel.initial_state(model, float(t[0]), *(float(v) for v in f[0]))
+        out, t_on = kernel.run(model, t, f, x0, t_on)
     else:
         sim = Simulator(model)
         out = np.empty((len(t), len(OUTPUT_FIELDS)))

@@ -149,7 +149,7 @@ class HeadNeckNode(Node):
 
     def _install(self, cfg):
         self.cfg = cfg
-        self.sim = Simulator(build(cfg.spec))
+        self.sim = Simulator(build(cfg.spec), compiled=True)
         self.tol = tolerance_set(cfg.tolerance_set)
         self.dri = DRIFilter()
         self.errors = RunningError()
@@ -174,7 +174,7 @@ class HeadNeckNode(Node):
         """Run the model and the DRI filter once on a resting sample, then forget it: what the
         first sample loads and builds (the equilibrium solver's modules, the DRI's discrete
         update) exists before start-up objects are frozen out of the collector's way."""
-        sim = Simulator(self.sim.model)
+        sim = Simulator(self.sim.model, compiled=True)   # loads the compiled step
         try:
             for k in range(3):
                 sim.step(k * 1e-3, 0.0, 0.0, 9.80665)

@@ -156,3 +156,38 @@ def test_stamps_that_do_not_increase_raise_like_the_step():
         simulate(model, t, f)
     with pytest.raises(ValueError, match="must increase"):
         simulate(model, t, f, compiled=False)
+
+
+@pytest.mark.parametrize("chunk", range(2))
+def test_compiled_streaming_step_equals_the_batch_kernel_for_every_combination(chunk):
+    """The node's compiled step (kernel.Stepper via Simulator(compiled=True)) is the batch
+    kernel sample by sample (the same step_kernel), so equal to the general kernel to 1e-12
+    by the test above; its onset and reset behave as the Python step's."""
+    t, f = haversine_drive(seated_until=0.05, x_frac=0.3, t_end=0.25)
+    f[:, 1] = 0.05 * f[:, 2]
+    for combo in COMBOS[chunk::2]:
+        model = build(ModelSpec({n: VALUES[n] for n in combo}))
+        sim = Simulator(model, compiled=True)
+        assert sim._stepper is not None, combo
+        for _ in range(2):                               # a reset starts the same pass again
+            got = np.array([sim.step(tk, *fk) for tk, fk in zip(t.tolist(), f.tolist())])
+            want = simulate(model, t, f)
+            assert sim.t_on == want.t_on, combo
+            scale = np.maximum(np.abs(want.data).max(axis=0), 1e-300)
+            assert np.all(np.abs(got - want.data) <= 1e-12 * scale), combo
+            sim.reset()
+
+
+def test_compiled_streaming_step_refuses_stamps_like_the_python_step():
+    model = build(ModelSpec({"slip_joint": VALUES["slip_joint"]}))
+    for sim in (Simulator(model, compiled=True), Simulator(model)):
+        sim.step(0.0, 0.0, 0.0, 9.80665)
+        sim.step(0.001, 0.0, 0.0, 9.80665)
+        with pytest.raises(ValueError, match="must increase"):
+            sim.step(0.001, 0.0, 0.0, 9.80665)
+
+
+def test_plugin_model_steps_in_python_even_when_compiled_is_asked(monkeypatch):
+    model = build(ModelSpec({"slip_joint": VALUES["slip_joint"]}))
+    monkeypatch.setattr(kernel, "supports", lambda m: False)
+    assert Simulator(model, compiled=True)._stepper is None
