@@ -135,6 +135,32 @@ def test_fitted_values_within_2_sigma_as_often_as_a_correct_fit_should(bags):
     assert sum(zi <= 2 for zi in z) >= need, sorted(z)
 
 
+# σ honesty with a noisy drive: independent realisations (one record per seed: the records of
+# one seed share their drive-noise draw, so they are one event, not several). Seat coupling
+# and helmet mass only: the muscle's delay/time-constant trade-off makes its likelihood
+# non-Gaussian at this noise (a record at −7.6σ was the global optimum, its RSS 21 below the
+# truth's: a Wald σ cannot cover it; README "Known gaps").
+NOISY_SEEDS = range(3, 11)
+
+
+def test_fitted_values_within_2_sigma_with_a_drive_twice_as_noisy_as_the_head(bags):
+    """Drive σ = 2 × head σ, 8 independent seeds each: |fit − truth| ≤ 2σ for at least the
+    binomial 1 % quantile at 95.4 % (the sandwich σ of `diagnosis.robust`, which propagates
+    the drive noise through the fitted model)."""
+    z = []
+    for name in ("seat", "helmet"):
+        _, effect, params, pulse = CASES[name]
+        for seed in NOISY_SEEDS:
+            d, truth = _diagnose(bags, (name, 2.0, seed), effect, params, pulse, 2.0, seed)
+            assert d["verdict"]["missing_effect"] == effect, d["verdict"]
+            z += [abs(zi) for _, zi in _z_scores(d, truth)]
+    need = stats.binom.ppf(0.01, len(z), stats.norm.cdf(2) - stats.norm.cdf(-2))
+    print(f"noisy drive: {sum(zi <= 2 for zi in z)} of {len(z)} within 2σ (need {need:.0f}); "
+          f"|z| {sorted(np.round(z, 1))}")
+    assert len(z) == 3 * len(NOISY_SEEDS)
+    assert sum(zi <= 2 for zi in z) >= need, sorted(z)
+
+
 @pytest.mark.parametrize("name,ratio,seed", NONE_RUNS)
 def test_no_hidden_effect_gives_none(bags, name, ratio, seed):
     _, effect, params, pulse = CASES[name]
