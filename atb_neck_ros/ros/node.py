@@ -28,13 +28,12 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParam
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.serialization import deserialize_message
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu, JointState
 
 from .. import config as cfgmod
 from .. import drive_guard
-from . import data_path
 from ..analysis.live import RunningError, noise_values
 from ..errors import UserError
 from ..injury import DRIFilter, margins, tolerance_set
@@ -43,7 +42,7 @@ from ..model import build
 from ..model.effects import plugins as plugin_loader
 from ..model.simulator import FIELD, Simulator
 from . import conversions as conv
-from . import isolation
+from . import data_path, isolation
 
 DRIVE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT,
                        history=HistoryPolicy.KEEP_LAST)
