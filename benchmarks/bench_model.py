@@ -2,7 +2,8 @@
 """Batch and streaming speed of the model core (issue: physics core).
 
 Real-time factor = simulated seconds / wall seconds on 1 kHz input (medians of repeats);
-streaming cost = wall time per Simulator.step for the full model (node budget 100 µs).
+streaming cost = wall time per Simulator.step for the full model (node budget 100 µs), the
+compiled step the node uses for library models and the Python step plugins take.
 Also reports a same-run baseline (a bare Python loop doing one float op per sample), since
 timings on this 2-core machine are noisy.
 """
@@ -48,16 +49,18 @@ def main():
         wall = median_time(lambda: simulate(m, t, f))
         print(f"batch {name}: {t[-1] / wall:.0f}x real time "
               f"({wall / len(t) * 1e6:.1f} us/sample, {wall / len(t) / base:.0f}x baseline)")
-    sim = Simulator(build(ModelSpec(models["full (all 8 effects)"])))
-    per = []
-    for _ in range(REPEATS):
-        sim.reset()
-        tic = time.perf_counter()
-        for tk, (fx, fy, fz) in zip(t.tolist(), rows):
-            sim.step(tk, fx, fy, fz)
-        per.append((time.perf_counter() - tic) / len(t))
-    print(f"streaming step, full model: {statistics.median(per) * 1e6:.1f} us/sample "
-          f"(budget 100 us)")
+    full = build(ModelSpec(models["full (all 8 effects)"]))
+    for label, sim in (("compiled (the node's)", Simulator(full, compiled=True)),
+                       ("Python (plugins)", Simulator(full))):
+        per = []
+        for _ in range(REPEATS):
+            sim.reset()
+            tic = time.perf_counter()
+            for tk, (fx, fy, fz) in zip(t.tolist(), rows):
+                sim.step(tk, fx, fy, fz)
+            per.append((time.perf_counter() - tic) / len(t))
+        print(f"streaming step, full model, {label}: {statistics.median(per) * 1e6:.1f} "
+              f"us/sample (budget 100 us)")
 
 
 if __name__ == "__main__":

@@ -5,7 +5,9 @@ In one run: the real head_neck_node and an echo node (same I/O, no model) each g
 1 kHz seat-drop drive from this process (benchmarks/drive_load.py), in PAIRS interleaved
 node/echo pairs (loopback timing drifts); latency = drive publish -> predicted/head/imu receipt
 (matched by stamp). Reports median, p99, p99.9 and max for both, their ratios, dropped samples
-over N at 1 kHz, and the highest rate (of a ladder) with zero drops and p99 < 5 ms.
+over N at 1 kHz, and the highest rate (of a ladder, node and echo) with zero drops and
+p99 < 5 ms. The driver sleeps between samples and receives in a second thread on the node's
+lean wait (ros/data_path.py): a busy-waiting driver took one of the two cores it measures.
 ``--trace`` runs the node under benchmarks/node_trace.py and prints how long its callbacks and
 garbage collections took (what stalls the data path). Each process is started and stopped by
 pid on an isolated domain (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).
@@ -161,15 +163,25 @@ def main():
               f"{[e['dropped'] for e, _ in rows]} (of {a.n} each)")
         if a.no_ladder:
             return
-        best = None
-        for rate in (2000.0, 3000.0, 4000.0, 5000.0):
-            r = run_against(NODE, 4000, rate)
-            print(f"node  @{rate / 1000:.0f} kHz: {_fmt(r)}")
-            if r["dropped"] or r["p99_ms"] is None or r["p99_ms"] > 5.0:
-                break                                   # queueing is not sustaining
-            best = rate
-        print(f"highest drive rate with no drops and p99 < 5 ms: "
-              f"{'below 2 kHz' if best is None else f'{best / 1000:.0f} kHz'}")
+        # the ladder for both: the echo's highest rate is what this machine's I/O path allows
+        highest, failed = {}, set()
+        for rate in (1500.0, 2000.0, 3000.0, 4000.0):
+            for who, cmd in (("echo", ECHO), ("node", NODE)):
+                if who in failed:
+                    continue
+                r = run_against(cmd, 4000, rate)
+                ok = not r["dropped"] and r["p99_ms"] is not None and r["p99_ms"] < 5.0
+                print(f"{who:5s} @{rate / 1000:g} kHz: {_fmt(r)}{'' if ok else ' (fails)'}")
+                if ok:
+                    highest[who] = rate
+                else:
+                    failed.add(who)
+            if len(failed) == 2:
+                break
+        for who in ("node", "echo"):
+            b = highest.get(who)
+            print(f"{who}: highest drive rate with no drops and p99 < 5 ms: "
+                  f"{'below 1.5 kHz' if b is None else f'{b / 1000:g} kHz'}")
     finally:
         rclpy.try_shutdown()
 
