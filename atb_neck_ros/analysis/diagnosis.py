@@ -119,7 +119,22 @@ def structured_channels(problem, spec, st=None) -> list:
     return [name for name, v in st.items() if not v["consistent"]]
 
 
-def robust(fit_: Fit, problem, draws: int = 24, seed: int = 0) -> dict:
+def _drive_noise_responses(problem, spec, draws, seed):
+    """``draws`` responses of the whitened residual under ``spec`` to white drive noise of
+    the quiet segment's σ per axis: residual(drive + noise) − residual(drive). Cached on the
+    problem per spec (the baseline is the null of every candidate)."""
+    cache = problem.__dict__.setdefault("_noise_responses", {})
+    key = (repr(spec), draws, seed)
+    if key not in cache:
+        sd = np.asarray(problem.drive_noise, float)
+        base = problem.residual(spec)
+        rng = np.random.default_rng(seed)
+        cache[key] = [replace(problem, f=problem.f + rng.normal(0.0, 1.0, problem.f.shape) * sd
+                              ).residual(spec) - base for _ in range(draws)]
+    return cache[key]
+
+
+def robust(fit_: Fit, problem, draws: int = 24, seed: int = 0, null_spec=None) -> dict:
     """Uncertainties and significance that count the drive sensor's noise (a sandwich).
 
     ``Fit.uncertainty`` (s²(JᵀJ)⁻¹) and the BIC's n·ln(RSS/n) assume white residuals. Here
@@ -133,25 +148,34 @@ def robust(fit_: Fit, problem, draws: int = 24, seed: int = 0) -> dict:
     each response = residual(drive + noise) − residual(drive) (linearised about the fit).
 
     Returns ``uncertainty`` (1-σ, SI; never below the white-residual σ, which also carries any
-    misfit) and ``lr_scale`` c = tr(BA)/rank ≥ 1, the mean eigenvalue of the sandwich over
+    misfit) and ``lr_scale`` c = tr(B₀A)/rank ≥ 1, the mean eigenvalue of the sandwich over
     the white covariance (unit variance in floors): the likelihood-ratio statistic of the fit,
-    under this noise, is c times what white noise would give (Rotnitzky & Jewell 1990, Biometrika 77:485), so the
-    ΔBIC's likelihood part is divided by c (`adjusted_dbic`)."""
+    under this noise, is c times what white noise would give (Rotnitzky & Jewell 1990,
+    Biometrika 77:485), so the ΔBIC's likelihood part is divided by c (`adjusted_dbic`).
+    That distribution is the LR's under the null hypothesis, so B₀ propagates the drive noise
+    through the null model ``null_spec`` (the model the candidate is added to), not through
+    the fitted alternative: a pitch joint passes the drive's x noise into the predicted pitch
+    rate, the locked null does not, and the alternative's c (≈ 500 at a drive σ twice the
+    head's) had divided a likelihood ratio of 7 700 for a true neck-pitch effect, whose
+    baseline residual was 157× the floor, down to "none". The fitted values' σ keep B (the
+    alternative's noise: their own sampling distribution)."""
     plain = fit_.uncertainty()
     J = fit_.jac
     if J is None or fit_.n <= fit_.k or J.shape[0] != problem.n:
         return {"uncertainty": plain, "lr_scale": 1.0}
     w = np.concatenate([np.full(len(tm), (problem.noise.get(nm, s) / s) ** 2)
                         for nm, tm, _, s in problem.chans])
-    B = J.T @ (w[:, None] * J)
-    sd = np.asarray(problem.drive_noise, float)
-    if np.any(sd > 0):
-        base = problem.residual(fit_.spec)
-        rng = np.random.default_rng(seed)
-        for _ in range(draws):
-            noisy = replace(problem, f=problem.f + rng.normal(0.0, 1.0, problem.f.shape) * sd)
-            g = J.T @ (noisy.residual(fit_.spec) - base)
-            B += np.outer(g, g) / draws
+    white = J.T @ (w[:, None] * J)
+    B, B0 = white.copy(), white.copy()
+    if np.any(np.asarray(problem.drive_noise, float) > 0):
+        for spec, M in ((fit_.spec, B), (null_spec, B0)):
+            if spec is None:
+                continue
+            for d in _drive_noise_responses(problem, spec, draws, seed):
+                g = J.T @ d
+                M += np.outer(g, g) / draws
+        if null_spec is None:
+            B0 = B
     A = np.linalg.pinv(J.T @ J)
     cov = A @ B @ A
     out = {}
@@ -160,7 +184,7 @@ def robust(fit_: Fit, problem, draws: int = 24, seed: int = 0) -> dict:
         sig = float(np.sqrt(max(cov[i, i], 0.0)) * (p.upper - p.lower))
         out[key] = max(sig, plain.get(key, 0.0))
     rank = max(int(np.linalg.matrix_rank(J)), 1)
-    return {"uncertainty": out, "lr_scale": max(float(np.trace(B @ A)) / rank, 1.0)}
+    return {"uncertainty": out, "lr_scale": max(float(np.trace(B0 @ A)) / rank, 1.0)}
 
 
 def adjusted_dbic(d_bic: float, k: int, n: int, lr_scale: float) -> float:
@@ -271,7 +295,7 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     rob, dbic = {}, {}
     for name, f in fits.items():
         d = f.bic - base.bic
-        rob[name] = robust(f, problem) if d <= SIGNIFICANT else \
+        rob[name] = robust(f, problem, null_spec=base.spec) if d <= SIGNIFICANT else \
             {"uncertainty": f.uncertainty(), "lr_scale": 1.0}
         dbic[name] = adjusted_dbic(d, f.k, f.n, rob[name]["lr_scale"])
     # ranked by the fit itself (one noise model for all); c only scales the evidence
@@ -351,7 +375,7 @@ def _verdict(problem, base, ranked, rob, workers, progress, refit=()):
         nxt, nf = min(more.items(), key=lambda kv: kv[1].bic)
         d = nf.bic - cur.bic
         if d > SIGNIFICANT or adjusted_dbic(d, nf.k - cur.k, nf.n, robust(
-                nf, problem)["lr_scale"]) > SIGNIFICANT:
+                nf, problem, null_spec=cur.spec)["lr_scale"]) > SIGNIFICANT:
             break
         chain.append(nxt)
         remaining.remove(nxt)
