@@ -17,8 +17,8 @@ from contextlib import ExitStack
 from rclpy.exceptions import InvalidHandle
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 
-SERVICE_PERIOD = 0.01   # s between executor turns: timers run at 5 Hz, a SetParameters
-#                         call waits at most this much longer
+SERVICE_PERIOD = 0.01   # s between executor turns (one callback each): timers run at 5 Hz,
+#                         a SetParameters call waits up to this much longer
 DRAIN = 200             # messages taken per subscription per wake at most
 
 
@@ -38,6 +38,11 @@ def spin(executor, data_subscriptions, stop=None) -> None:
             wait_set = _rclpy.WaitSet(len(subs), 0, 0, 0, 0, 0, context.handle)
         ready = ()
         timeout_ns = max(0, int((next_turn - time.monotonic()) * 1e9))
+        if not subs:                            # rcl_wait refuses an empty wait set
+            time.sleep(timeout_ns * 1e-9)
+            executor.spin_once(timeout_sec=0)
+            next_turn = time.monotonic() + SERVICE_PERIOD
+            continue
         try:
             with ExitStack() as held:           # handles stay valid during the wait
                 held.enter_context(context.handle)

@@ -191,3 +191,30 @@ def test_plugin_model_steps_in_python_even_when_compiled_is_asked(monkeypatch):
     model = build(ModelSpec({"slip_joint": VALUES["slip_joint"]}))
     monkeypatch.setattr(kernel, "supports", lambda m: False)
     assert Simulator(model, compiled=True)._stepper is None
+
+
+def test_compiled_streaming_step_equals_the_python_streaming_step():
+    """Sample by sample against the Python step itself (not the batch kernel), with uneven
+    sample spacing (0.5–3 ms: several RK4 substeps), an out-of-plane drive, an x burst and a
+    reset part-way (a new pass re-initialises at equilibrium)."""
+    rng = np.random.default_rng(3)
+    t = np.cumsum(rng.uniform(0.5e-3, 3e-3, 300))
+    t -= t[0]
+    f = np.zeros((300, 3))
+    f[:, 2] = 9.80665 + 80.0 * np.exp(-((t - 0.15) / 0.02) ** 2)
+    f[:, 1] = 0.05 * f[:, 2]
+    f[:, 0] = 30.0 * np.exp(-((t - 0.2) / 0.01) ** 2)
+    for combo in COMBOS[::3]:
+        model = build(ModelSpec({n: VALUES[n] for n in combo}))
+        fast, ref = Simulator(model, compiled=True), Simulator(model, general=True)
+        got, want = [], []
+        for k, (tk, fk) in enumerate(zip(t.tolist(), f.tolist())):
+            if k == 200:
+                fast.reset()
+                ref.reset()
+            got.append(fast.step(tk, *fk))
+            want.append(ref.step(tk, *fk))
+            assert fast.t_on == ref.t_on, (combo, k)
+        got, want = np.array(got), np.array(want)
+        scale = np.maximum(np.abs(want).max(axis=0), 1e-300)
+        assert np.all(np.abs(got - want) <= 1e-12 * scale), combo
