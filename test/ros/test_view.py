@@ -180,7 +180,11 @@ def test_view_live_forwards_the_running_node():
         assert client.read_control(lambda: want <= {c["topic"] for c in
                                                     client.channels.values()}, 30)
         client.subscribe(sorted(want))
-        assert _wait_subscribed("/predicted/head/imu")
+        if not _wait_subscribed("/predicted/head/imu"):
+            procs.stop_all()                 # what the bridge and the node said, then fail
+            pytest.fail("the bridge did not subscribe /predicted/head/imu within 20 s\n"
+                        f"view (exit {view.poll()}):\n{procs.tail(view, 40)}\n"
+                        f"node (exit {node.poll()}):\n{procs.tail(node, 20)}")
         from atb_neck_ros.analysis.runs import run
         drive = bagio.read_bag(BAG).get("/chest/imu")
         expected = run(config.load(CFG), BAG).result
