@@ -180,6 +180,11 @@ def test_view_live_forwards_the_running_node():
         assert client.read_control(lambda: want <= {c["topic"] for c in
                                                     client.channels.values()}, 30)
         client.subscribe(sorted(want))
+        # foxglove-sdk 0.30 answered a subscribe sent right after a channel's advertisement
+        # with "attempted to subscribe to unknown channel" (1 run in ~10 here): as an app
+        # would, subscribe that channel again once
+        if not _wait_subscribed("/predicted/head/imu", 5.0):
+            client.subscribe(["/predicted/head/imu"])
         if not _wait_subscribed("/predicted/head/imu"):
             procs.stop_all()                 # what the bridge and the node said, then fail
             pytest.fail("the bridge did not subscribe /predicted/head/imu within 20 s\n"
