@@ -6,13 +6,65 @@ wrote for any frame id length."""
 import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
+from geometry_msgs.msg import WrenchStamped
 from rclpy.serialization import deserialize_message, serialize_message
-from sensor_msgs.msg import Imu
+from sensor_msgs.msg import Imu, JointState
 
 from atb_neck_ros.bagio import cdr
 from atb_neck_ros.messages import predicted_fields
 from atb_neck_ros.model.simulator import FIELD
 from atb_neck_ros.ros import conversions as conv
+
+def _vec(v, xyz):
+    v.x, v.y, v.z = float(xyz[0]), float(xyz[1]), float(xyz[2])
+
+
+def _head_imu():
+    m = Imu()
+    m.header.frame_id = "head"
+    m.linear_acceleration_covariance[0] = -1.0      # REP-145: not provided
+    m.angular_velocity_covariance[0] = -1.0
+    return m
+
+
+def _fill_imu(m, stamp, fields):
+    lin, ang, quat = fields
+    m.header.stamp = stamp
+    _vec(m.linear_acceleration, lin)
+    _vec(m.angular_velocity, ang)
+    o = m.orientation
+    o.x, o.y, o.z, o.w = (float(q) for q in quat)
+    return m
+
+
+class OutputMessages:
+    """The reference: the four predicted messages as rclpy objects, filled field by field
+    (what the node published before it packed CDR itself)."""
+
+    def __init__(self):
+        self.imu, self.residual, self.joints = _head_imu(), _head_imu(), JointState()
+        self.load, self.margin = WrenchStamped(), WrenchStamped()
+        self.load.header.frame_id = self.margin.header.frame_id = "head"
+
+    def fill(self, stamp, fields):
+        _fill_imu(self.imu, stamp, fields["/predicted/head/imu"])
+        j = self.joints
+        names, pos, vel, eff = fields["/predicted/neck/joint_states"]
+        j.header.stamp = stamp
+        j.name, j.position, j.velocity, j.effort = list(names), list(pos), list(vel), list(eff)
+        for w, key in ((self.load, "/predicted/neck/load"),
+                       (self.margin, "/predicted/injury/margin")):
+            force, torque = fields[key]
+            w.header.stamp = stamp
+            _vec(w.wrench.force, force)
+            _vec(w.wrench.torque, torque)
+        return self.imu, self.joints, self.load, self.margin
+
+    def fill_residual(self, stamp, res):
+        """predicted − measured head: (fx, fz specific force m/s², pitch rate rad/s)."""
+        return _fill_imu(self.residual, stamp, ((res[0], 0.0, res[1]), (0.0, res[2], 0.0),
+                                                (0.0, 0.0, 0.0, 1.0)))
+
 
 TYPES = ("sensor_msgs/msg/Imu", "sensor_msgs/msg/JointState",
          "geometry_msgs/msg/WrenchStamped", "geometry_msgs/msg/WrenchStamped")
@@ -33,7 +85,7 @@ def test_predicted_cdr_is_rclpy_serialisation(seed):
     fields = predicted_fields(rng.normal(size=len(FIELD)) * 10.0 ** rng.integers(-3, 4),
                               tuple(rng.normal(size=5)))
     sec, nsec = int(rng.integers(0, 2**31)), int(rng.integers(0, 10**9))
-    objects = conv.OutputMessages().fill(Time(sec=sec, nanosec=nsec), fields)
+    objects = OutputMessages().fill(Time(sec=sec, nanosec=nsec), fields)
     packed = conv.OutputCDR().fill(sec, nsec, fields)
     for msg, data, msgtype in zip(objects, packed, TYPES):
         assert isinstance(data, bytes)
@@ -49,7 +101,7 @@ def test_predicted_cdr_is_rclpy_serialisation(seed):
 
 def test_residual_cdr_is_rclpy_serialisation():
     res = (1.25, -3.5, 0.75)
-    msg = conv.OutputMessages().fill_residual(Time(sec=3, nanosec=7), res)
+    msg = OutputMessages().fill_residual(Time(sec=3, nanosec=7), res)
     assert deserialize_message(conv.OutputCDR().fill_residual(3, 7, res), Imu) == msg
 
 

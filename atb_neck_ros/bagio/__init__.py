@@ -47,11 +47,12 @@ class _CYAML:
         self.default_flow_style = False
 
     def dump(self, data, stream):
-        stream.write(yaml.dump(data, Dumper=getattr(yaml, "CSafeDumper", yaml.SafeDumper),
+        stream.write(yaml.dump(data, Dumper=_C_DUMPER,
                                default_flow_style=self.default_flow_style, sort_keys=False))
 
 
 _C_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)     # metadata we or rosbag2 wrote
+_C_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 _rosbags_writer.YAML = _CYAML         # the writer module's name only; readers keep theirs
 
 
@@ -472,7 +473,7 @@ class BagWriter:
         tmp = w.metapath.with_suffix(".yaml.tmp")
         try:
             tmp.write_text(yaml.dump({"rosbag2_bagfile_information": info},
-                                     Dumper=getattr(yaml, "CSafeDumper", yaml.SafeDumper),
+                                     Dumper=_C_DUMPER,
                                      default_flow_style=False))
             tmp.replace(w.metapath)
         except OSError as e:

@@ -36,29 +36,26 @@ def spin(executor, data_subscriptions, stop=None) -> None:
         if current != subs or wait_set is None:
             subs = current
             wait_set = _rclpy.WaitSet(len(subs), 0, 0, 0, 0, 0, context.handle)
-        ready = ()
         timeout_ns = max(0, int((next_turn - time.monotonic()) * 1e9))
-        if not subs:                            # rcl_wait refuses an empty wait set
+        if subs:
+            try:
+                with ExitStack() as held:       # handles stay valid during the wait
+                    held.enter_context(context.handle)
+                    for s in subs:
+                        held.enter_context(s.handle)
+                    wait_set.clear_entities()
+                    for s in subs:
+                        wait_set.add_subscription(s.handle)
+                    wait_set.wait(timeout_ns)
+                    ready = wait_set.get_ready_entities("subscription")
+            except InvalidHandle:               # replaced or shut down meanwhile
+                wait_set = None
+                continue
+            for s in subs:
+                if s.handle.pointer in ready:
+                    _drain(s)
+        else:                                   # rcl_wait refuses an empty wait set
             time.sleep(timeout_ns * 1e-9)
-            executor.spin_once(timeout_sec=0)
-            next_turn = time.monotonic() + SERVICE_PERIOD
-            continue
-        try:
-            with ExitStack() as held:           # handles stay valid during the wait
-                held.enter_context(context.handle)
-                for s in subs:
-                    held.enter_context(s.handle)
-                wait_set.clear_entities()
-                for s in subs:
-                    wait_set.add_subscription(s.handle)
-                wait_set.wait(timeout_ns)
-                ready = wait_set.get_ready_entities("subscription")
-        except InvalidHandle:                   # replaced or shut down meanwhile
-            wait_set = None
-            continue
-        for s in subs:
-            if s.handle.pointer in ready:
-                _drain(s)
         if time.monotonic() >= next_turn:
             executor.spin_once(timeout_sec=0)
             next_turn = time.monotonic() + SERVICE_PERIOD
