@@ -12,8 +12,10 @@ record's noise, `robust`), the explained fraction of the baseline residual, para
 1-σ uncertainty (sandwich), parameters on a bound. Candidates are ranked by the fit (BIC).
 
 Verdict (SPEC §6): ``high`` needs ΔBIC ≤ −10, ≥ 10 better than the runner-up, no fitted
-parameter of the effect on a bound, completeness (`consistent`: the residual, channel by
-channel, is what the noise floor predicts) after adding it or after a greedy continuation
+parameter of the effect on a bound, ≥ 10 better than each rival outside the library
+(`alternatives`: a head-sensor mount, a clock offset), completeness (`completeness.consistent`: the residual, channel
+by channel, is what a correct model leaves: the head sensor's noise and the drive's through the
+model) after adding it or after a greedy continuation
 with further library effects, and no misnaming (`_chain_failures`: the named effect carries the
 chain, every addition is significant, off its bounds and of non-negligible size).
 ``ambiguous`` when significant but any of those fails; ``none`` when no candidate is
@@ -26,21 +28,18 @@ from __future__ import annotations
 import os
 import sys
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import replace
-
-from types import SimpleNamespace
 
 import numpy as np
-from scipy import stats
 
 from ..errors import UserError
 from ..model.effects import REGISTRY
-from .fitting import Fit, _z, fit, floors_for, make_problem
+from .alternatives import measurement_alternatives
+from .completeness import consistent, drive_noise_responses, residual_stats, structured_channels
+from .fitting import Fit, _z, fit, make_problem
 from .signature import residual_signature
 
 SIGNIFICANT = -10.0          # SPEC §6: ΔBIC against the baseline, and the gap to the runner-up
 SEPARATED = 10.0
-ALPHA = 0.01                 # false-alarm rate of the completeness test (see `consistent`)
 MIN_SIZE = 1.0               # an addition's explained part, RMS in noise floors (see below)
 GREEDY_DEPTH = 3
 
@@ -48,90 +47,6 @@ GREEDY_DEPTH = 3
 def candidates_for(spec) -> list:
     return [name for name, eff in REGISTRY.items()
             if name not in spec.effects and all(r in spec.effects for r in eff.requires)]
-
-
-def _acf(c, lags):
-    den = float(c @ c)
-    return np.array([float(c[k:] @ c[:-k]) / den if den > 0 else 0.0 for k in lags])
-
-
-def residual_stats(fit_: Fit, problem) -> dict:
-    """Per channel: the residual against its noise floor, and the two completeness tests.
-
-    With a correct model the scored residual of a channel (n samples, whitened by the floor
-    σ̂ of the model being judged, `fitting.floors_for`, ν₂ = its effective dof) is the same
-    noise process as in the quiet segment. Hence:
-
-    - variance: mean(r²) = s²/σ̂² is a ratio of two independent variance estimates of one
-      process, ~ F(ν₁, ν₂) with ν₁ = n / inflation (the floor's autocorrelation makes n
-      samples worth fewer; ν₂ carries the floor's own uncertainty — a short quiet segment
-      widens the bound instead of making false alarms). Bound: the F quantile 1 − α′.
-    - colour: the autocorrelation at lags 1..K (K = the floor's, ≤ 10) compared with the
-      floor's own (so filtered sensor noise, or drive noise through a slow mode, is not
-      "structure"). Each difference ρ̂ₖ − ρₖ⁽⁰⁾ is ≈ N(0, inflation·(1/n + 1/n₀)) (Bartlett),
-      nearly independent across lags, so Q = Σ (ρ̂ₖ − ρₖ⁽⁰⁾)² / that variance ~ χ²_K
-      (a portmanteau test, Ljung–Box in form). Bound: the χ² quantile 1 − α′. A structured
-      residual (smooth, correlated over many lags) shows in every term; lag 1 alone is
-      reported as ``lag1``.
-
-    α′ = ALPHA / (2 · channels) (Bonferroni over both tests on every channel): a correct
-    model is called incomplete in at most ALPHA = 1 % of records. That error costs an
-    "ambiguous"; a smaller α buys it with power against out-of-library structure."""
-    r = problem.residual(fit_.spec)
-    floors = floors_for(problem, fit_.spec)
-    m = 2 * len(problem.chans)
-    a1 = ALPHA / m
-    out, i = {}, 0
-    for name, tm, _, sigma in problem.chans:
-        fl = floors.get(name)
-        # the fits whiten by the config's floor; judge against the floor of this model
-        seg = r[i:i + len(tm)] * (sigma / fl.sigma if fl else 1.0)
-        i += len(tm)
-        n = len(seg)
-        lags = range(1, (len(fl.acf) if fl else 1) + 1)
-        ref = np.array(fl.acf if fl else [0.0])
-        infl = fl.inflation if fl else 1.0
-        n0 = fl.n if fl else n
-        ratio = float(np.mean(seg * seg))
-        f_crit = float(stats.f.ppf(1 - a1, max(n / infl, 1.0), max(fl.dof if fl else n, 1.0)))
-        rho = _acf(seg - seg.mean(), lags) if n > 3 * len(ref) else np.zeros(len(ref))
-        q = float(np.sum((rho - ref) ** 2) / (infl * (1.0 / n + 1.0 / n0)))
-        q_crit = float(stats.chi2.ppf(1 - a1, len(ref)))
-        out[name] = {"rms_over_noise": float(np.sqrt(ratio)), "lag1": float(rho[0]),
-                     "floor": fl.sigma if fl else sigma,
-                     "n": n, "variance_ratio": ratio, "variance_bound": f_crit,
-                     "portmanteau": q, "portmanteau_bound": q_crit,
-                     "consistent": bool(ratio <= f_crit and q <= q_crit)}
-    return out
-
-
-def consistent(fit_: Fit, problem, st=None) -> bool:
-    """Completeness: every channel passes both tests of `residual_stats`. Per channel, never
-    pooled: white channels would otherwise dilute a structured one."""
-    st = st or residual_stats(fit_, problem)
-    return all(v["consistent"] for v in st.values())
-
-
-def structured_channels(problem, spec, st=None) -> list:
-    """Channels whose residual under ``spec`` fails a completeness test of `residual_stats`
-    (what the residual signature describes, SPEC §8.2)."""
-    st = st or residual_stats(SimpleNamespace(spec=spec), problem)
-    return [name for name, v in st.items() if not v["consistent"]]
-
-
-def _drive_noise_responses(problem, spec, draws, seed):
-    """``draws`` responses of the whitened residual under ``spec`` to white drive noise of
-    the quiet segment's σ per axis: residual(drive + noise) − residual(drive). Cached on the
-    problem per spec (the baseline is the null of every candidate)."""
-    cache = problem.__dict__.setdefault("_noise_responses", {})
-    key = (repr(spec), draws, seed)
-    if key not in cache:
-        sd = np.asarray(problem.drive_noise, float)
-        base = problem.residual(spec)
-        rng = np.random.default_rng(seed)
-        cache[key] = [replace(problem, f=problem.f + rng.normal(0.0, 1.0, problem.f.shape) * sd
-                              ).residual(spec) - base for _ in range(draws)]
-    return cache[key]
 
 
 def robust(fit_: Fit, problem, draws: int = 24, seed: int = 0, null_spec=None) -> dict:
@@ -171,7 +86,7 @@ def robust(fit_: Fit, problem, draws: int = 24, seed: int = 0, null_spec=None) -
         for spec, M in ((fit_.spec, B), (null_spec, B0)):
             if spec is None:
                 continue
-            for d in _drive_noise_responses(problem, spec, draws, seed):
+            for d in drive_noise_responses(problem, spec, draws, seed):
                 g = J.T @ d
                 M += np.outer(g, g) / draws
         if null_spec is None:
@@ -316,7 +231,9 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
             "residual_by_channel": residual_stats(f, problem),
             "converged": f.success,
         })
-    verdict = _verdict(problem, base, ranked, rob, workers, progress, tuple(refit))
+    progress("rivals outside the library: sensor mount, clock offset")
+    alts = measurement_alternatives(problem, base.spec)
+    verdict = _verdict(problem, base, ranked, rob, workers, progress, tuple(refit), alts)
     # what the residual left after the best chain looks like (SPEC §8.2)
     end = verdict.pop("_chain_fit", base)
     progress("residual signature")
@@ -331,6 +248,8 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
         "baseline_rms_over_noise": float(np.sqrt(rss_given / problem.n)),
         "baseline_residual": residual_stats(base, problem),
         "candidates": cands,
+        "outside_library": [{"rival": a["label"], "params": a["params"],
+                             "delta_bic_white": float(a["bic"] - base.bic)} for a in alts],
         "verdict": verdict,
         "residual_signature": signature,
         "_fits": {"baseline": base, **{n: f for n, f in ranked}},
@@ -339,7 +258,7 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     }
 
 
-def _verdict(problem, base, ranked, rob, workers, progress, refit=()):
+def _verdict(problem, base, ranked, rob, workers, progress, refit=(), alts=()):
     best_name, best = ranked[0]
     c_best = rob[best_name]["lr_scale"]
     d_best = adjusted_dbic(best.bic - base.bic, best.k, best.n, c_best)
@@ -359,6 +278,15 @@ def _verdict(problem, base, ranked, rob, workers, progress, refit=()):
         if gap < SEPARATED:
             failures.append(f"not separated from {second} (ΔBIC gap {gap:.1f} < "
                             f"{SEPARATED:g})")
+    # rivals outside the library (`alternatives`); a measurement effect named is one itself
+    if REGISTRY[best_name].measurement is None:
+        ln_n = np.log(best.n)
+        for alt in alts:
+            gap = ((alt["bic"] - alt["k"] * ln_n) - (best.bic - best.k * ln_n)) / c_best \
+                + (alt["k"] - best.k) * ln_n
+            if gap < SEPARATED:
+                failures.append(f"not separated from {alt['label']} (outside the library; "
+                                f"ΔBIC gap {gap:.1f} < {SEPARATED:g})")
     bound = best.on_bound({best_name})
     if bound:
         failures.append(f"fitted on a bound: {', '.join(bound)}")

@@ -194,6 +194,9 @@ CASES = [
 ]
 
 
+_HEADS = {}
+
+
 def make_bag(path, effect, params, pulse, drive_sigma, head_sigma=HEAD_SIGMA, seed=0,
              mount_wz=None, clock_offset=0.0):
     """Write one held-out bag; returns its hidden truth (for the test's assertions only).
@@ -205,9 +208,11 @@ def make_bag(path, effect, params, pulse, drive_sigma, head_sigma=HEAD_SIGMA, se
     from atb_neck_ros import bagio          # the file format only
     rng = np.random.default_rng(seed)
     t = np.arange(0.0, T_END, DT)
-    truth = Truth(effect, params, *pulse)
     dense = np.arange(0.0, T_END + 0.01, 1e-4)
-    h = truth.head(dense)
+    key = (effect, repr(sorted((params or {}).items())), tuple(pulse))
+    if key not in _HEADS:       # the noise-free subject: one integration per truth
+        _HEADS[key] = Truth(effect, params, *pulse).head(dense)
+    h = _HEADS[key].copy()
     if mount_wz is not None:
         h[:, 0], h[:, 1] = mount(dense, h[:, 0], *mount_wz), mount(dense, h[:, 1], *mount_wz)
     th = t - clock_offset                   # the true time of each head stamp

@@ -35,15 +35,22 @@ if GRID == "full":
     EFFECT_RUNS = [(n, ratio, seed) for n in LIBRARY for ratio in (0.0, 0.5, 1.0, 2.0)
                    for seed in (1, 2)]
     NONE_RUNS = [("none", ratio, seed) for ratio in (0.0, 1.0, 2.0) for seed in (1, 2)]
-    MOUNTS = [(250.0, 0.3), (300.0, 0.7), (350.0, 0.1), (300.0, 0.3)]
-    CLOCKS = [1e-3, 2e-3, 3e-3, 5e-3]
+    MOUNTS = [(w, z, ratio, seed) for w in (200.0, 250.0, 300.0, 350.0, 400.0)
+              for z in (0.1, 0.3, 0.7) for ratio, seed in ((1.0, 5), (2.0, 6), (0.5, 7))]
+    CLOCKS = [(c, ratio, seed) for c in (1e-3, 2e-3, 3e-3, 4e-3, 5e-3)
+              for ratio, seed in ((1.0, 5), (2.0, 6), (0.5, 7))]
 else:   # every effect once (muscle twice); drive/head σ ratios 0, 1, 2 each two or three times
     EFFECT_RUNS = [("muscle", 2.0, 1), ("muscle", 0.0, 1), ("seat", 1.0, 1), ("helmet", 2.0, 1),
                    ("qdamp", 0.0, 1), ("neck", 1.0, 1), ("head", 0.0, 1)]
     NONE_RUNS = [("none", 2.0, 1)]
-    MOUNTS = [(250.0, 0.3), (350.0, 0.1)]
-    CLOCKS = [1e-3, 5e-3]
-OUTSIDE = [("mount", m, None) for m in MOUNTS] + [("clock", None, c) for c in CLOCKS]
+    # the mounts a muscle fit had absorbed to the noise floor (named `high` before the
+    # measurement rivals of `analysis.alternatives`), and two of the earlier cases
+    MOUNTS = [(250.0, 0.3, 1.0, 5), (350.0, 0.1, 1.0, 5), (400.0, 0.1, 1.0, 5),
+              (300.0, 0.1, 2.0, 6), (200.0, 0.3, 2.0, 6)]
+    CLOCKS = [(1e-3, 1.0, 5), (5e-3, 1.0, 5), (2e-3, 2.0, 6)]
+# (kind, mount (ω rad/s, ζ), clock offset s, drive/head σ ratio, seed)
+OUTSIDE = [("mount", (w, z), None, ratio, seed) for w, z, ratio, seed in MOUNTS] + \
+    [("clock", None, c, ratio, seed) for c, ratio, seed in CLOCKS]
 # Fitted values are checked against the truth where the σ are known honest: with a clean
 # drive. With a noisy drive the sandwich σ of `diagnosis.robust` still come out ~1.5-2× too
 # small (measured: |z| up to 3.8; README "Known gaps"), so there only the verdict is asserted
@@ -169,13 +176,13 @@ def test_no_hidden_effect_gives_none(bags, name, ratio, seed):
     assert d["verdict"]["confidence"] == "none", d["verdict"]
 
 
-@pytest.mark.parametrize("kind,mount,clock", OUTSIDE)
-def test_weak_physics_outside_the_library_is_never_high(bags, kind, mount, clock):
+@pytest.mark.parametrize("kind,mount,clock,ratio,seed", OUTSIDE)
+def test_weak_physics_outside_the_library_is_never_high(bags, kind, mount, clock, ratio, seed):
     _, effect, params, pulse = CASES["none"]
-    d, truth = _diagnose(bags, (kind, mount, clock), effect, params, pulse, 1.0, 5,
-                         mount=mount, clock=clock or 0.0)
+    d, truth = _diagnose(bags, (kind, mount, clock, ratio, seed), effect, params, pulse, ratio,
+                         seed, mount=mount, clock=clock or 0.0)
     if kind == "mount":     # the case is what it says: weak, near the noise floor
-        assert 1.3 <= d["baseline_rms_over_noise"] <= 2.5, d["baseline_rms_over_noise"]
+        assert 1.0 <= d["baseline_rms_over_noise"] <= 4.5, d["baseline_rms_over_noise"]
     assert d["verdict"]["confidence"] != "high", d["verdict"]
 
 
