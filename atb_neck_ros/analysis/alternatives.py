@@ -58,7 +58,8 @@ def measurement_alternatives(problem, spec) -> list:
             parts.append((np.interp(tm, tu, y) - meas) / sigma)
         return np.concatenate(parts)
     if any(c[0] in ACCEL for c in chans) and len(t) > 8:
-        f, z, rss, _ = _fit2(mount, *MOUNT_HZ, zetas=(0.03, 0.06, 0.1, 0.2, 0.35, 0.5, 0.7, 1.0))
+        # a coarse grid (the mount band is 3.2 octaves: 8 % steps), refined by least squares
+        f, z, rss, _ = _fit2(mount, *MOUNT_HZ, zetas=(0.05, 0.15, 0.3, 0.5, 0.8), n_f=16)
         out.append({"label": f"a {f:.0f} Hz, ζ {z:.2f} head-sensor mount",
                     "params": {"frequency_hz": f, "damping_ratio": z}, "rss": rss, "k": 2})
 

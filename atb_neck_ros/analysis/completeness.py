@@ -129,6 +129,14 @@ def residual_stats(fit_, problem, draws: int = NULL_DRAWS, seed: int = 0) -> dic
     ``rms_over_noise`` stays the residual's RMS over the residual floor σ̂ (what the fits
     minimise, SPEC §8.1); ``variance_ratio`` is V, ``variance_expected`` μ."""
     spec = fit_.spec
+    cache = problem.__dict__.setdefault("_stats", {})
+    key = (repr(spec), draws, seed)
+    if key not in cache:
+        cache[key] = _residual_stats(spec, problem, draws, seed)
+    return cache[key]
+
+
+def _residual_stats(spec, problem, draws, seed):
     r = problem.residual(spec)
     floors = floors_for(problem, spec)
     quiet = problem.quiet

@@ -34,8 +34,10 @@ import numpy as np
 from ..errors import UserError
 from ..model.effects import REGISTRY
 from .alternatives import measurement_alternatives
-from .completeness import consistent, drive_noise_responses, residual_stats, structured_channels
+from .completeness import (NULL_DRAWS, consistent, drive_noise_responses, residual_stats,
+                           structured_channels)
 from .fitting import Fit, _z, fit, make_problem
+from .profile import profile_sigma
 from .signature import residual_signature
 
 SIGNIFICANT = -10.0          # SPEC §6: ΔBIC against the baseline, and the gap to the runner-up
@@ -63,7 +65,8 @@ def robust(fit_: Fit, problem, draws: int = 24, seed: int = 0, null_spec=None) -
     each response = residual(drive + noise) − residual(drive) (linearised about the fit).
 
     Returns ``uncertainty`` (1-σ, SI; never below the white-residual σ, which also carries any
-    misfit) and ``lr_scale`` c = tr(B₀A)/rank ≥ 1, the mean eigenvalue of the sandwich over
+    misfit; for the effect named `high`, `diagnose` widens it to the profile-likelihood
+    interval at the same noise scale, `profile`), ``cov_z`` (the sandwich in the fit's [0, 1] coordinates) and ``lr_scale`` c = tr(B₀A)/rank ≥ 1, the mean eigenvalue of the sandwich over
     the white covariance (unit variance in floors): the likelihood-ratio statistic of the fit,
     under this noise, is c times what white noise would give (Rotnitzky & Jewell 1990,
     Biometrika 77:485), so the ΔBIC's likelihood part is divided by c (`adjusted_dbic`).
@@ -99,7 +102,8 @@ def robust(fit_: Fit, problem, draws: int = 24, seed: int = 0, null_spec=None) -
         sig = float(np.sqrt(max(cov[i, i], 0.0)) * (p.upper - p.lower))
         out[key] = max(sig, plain.get(key, 0.0))
     rank = max(int(np.linalg.matrix_rank(J)), 1)
-    return {"uncertainty": out, "lr_scale": max(float(np.trace(B0 @ A)) / rank, 1.0)}
+    return {"uncertainty": out, "lr_scale": max(float(np.trace(B0 @ A)) / rank, 1.0),
+            "cov_z": cov}
 
 
 def adjusted_dbic(d_bic: float, k: int, n: int, lr_scale: float) -> float:
@@ -153,7 +157,7 @@ def _fit_candidate(args):
     be re-estimated, a short joint refinement of all of them from there — skipped when the
     candidate's own search does not even lower the BIC (its RSS gain does not pay for its
     parameters, so it is not a step of the chain)."""
-    base_spec, name, refit = args
+    base_spec, name, refit, with_stats = args
     spec = base_spec.with_effect(name, REGISTRY[name].typical())
     own = [(name, p) for p in REGISTRY[name].fitted()]
     f = fit(_PROBLEM, spec, own, starts=2, probes=12)
@@ -163,18 +167,21 @@ def _fit_candidate(args):
         j = fit(_PROBLEM, f.spec, joint, starts=1, probes=0, max_nfev=10)
         f = j if j.rss <= f.rss else Fit(f.spec, joint, _z(f.spec, joint), f.rss, f.n, None,
                                          f.success, f.message)
-    return name, f
+    # its completeness statistics here, in the worker (the Monte Carlo null is the cost)
+    return name, f, residual_stats(f, _PROBLEM) if with_stats else None
 
 
-def _fit_all(problem, base_spec, names, workers, progress, refit=()):
+def _fit_all(problem, base_spec, names, workers, progress, refit=(), with_stats=False):
     r = problem.residual(base_spec)
     problem.baseline_rss = float(r @ r)          # what a candidate must improve on
-    jobs = [(base_spec, n, tuple(refit)) for n in names]
+    jobs = [(base_spec, n, tuple(refit), with_stats) for n in names]
 
     def collect(results):
         out = {}
-        for k, (name, f) in enumerate(results, 1):
+        for k, (name, f, st) in enumerate(results, 1):
             out[name] = f
+            if st is not None:
+                problem.__dict__.setdefault("_stats", {})[(repr(f.spec), NULL_DRAWS, 0)] = st
             progress(f"fitted {name} ({k}/{len(jobs)})")
         return out
     if workers > 1 and len(jobs) > 1:
@@ -204,7 +211,13 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     rss_given = float(r0 @ r0)
     base = Fit(spec, [], np.zeros(0), rss_given, problem.n, None, True, "baseline as given")
     progress(f"fitting {len(names)} candidates: {', '.join(names)}")
-    fits = _fit_all(problem, base.spec, names, workers, progress, refit)
+    fits = _fit_all(problem, base.spec, names, workers, progress, refit, with_stats=True)
+    # the best candidate polished at the full rate: the search converges on the 1/3-rate
+    # record and its short full-rate refinement stops on its budget, up to ~1 σ away
+    top = min(fits, key=lambda n: fits[n].bic)
+    polished = fit(problem, fits[top].spec, fits[top].free, starts=1, probes=0, coarse=False)
+    if polished.rss < fits[top].rss and polished.jac is not None:
+        fits[top] = polished
     # significance under the record's noise (`robust`): only a candidate significant under
     # white noise can be significant at all (the adjustment only shrinks the evidence)
     rob, dbic = {}, {}
@@ -234,6 +247,13 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     progress("rivals outside the library: sensor mount, clock offset")
     alts = measurement_alternatives(problem, base.spec)
     verdict = _verdict(problem, base, ranked, rob, workers, progress, tuple(refit), alts)
+    # the effect named with confidence: σ by profile likelihood where its valley bends
+    top, f_top = ranked[0]
+    if verdict["confidence"] == "high" and "cov_z" in rob[top]:
+        progress(f"profile likelihood of {top}")
+        prof = profile_sigma(problem, f_top, rob[top]["cov_z"], {top})
+        cands[0]["uncertainty"] = {k: max(v, prof.get(f"{top}.{k}", 0.0))
+                                   for k, v in cands[0]["uncertainty"].items()}
     # what the residual left after the best chain looks like (SPEC §8.2)
     end = verdict.pop("_chain_fit", base)
     progress("residual signature")

@@ -150,9 +150,9 @@ def _view(f_hz, zeta, explained):
             "explained_fraction": round(float(explained), 3)}
 
 
-def _fit2(cost, f_lo, f_hi, zetas=(0.03, 0.06, 0.1, 0.15, 0.25, 0.4, 0.6, 0.9)):
+def _fit2(cost, f_lo, f_hi, zetas=(0.03, 0.06, 0.1, 0.15, 0.25, 0.4, 0.6, 0.9), n_f=36):
     """Minimise residual vector ``cost(f_hz, zeta)`` over a log-f × ζ grid, then refine."""
-    grid = [(f, z) for f in np.geomspace(f_lo, f_hi, 36) for z in zetas]
+    grid = [(f, z) for f in np.geomspace(f_lo, f_hi, n_f) for z in zetas]
     best = min(grid, key=lambda p: float(np.sum(cost(*p) ** 2)))
     lo, hi = (np.log(f_lo), 0.01), (np.log(f_hi), 1.0)
     x0 = np.clip([np.log(best[0]), best[1]], lo, hi)

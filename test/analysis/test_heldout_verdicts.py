@@ -51,10 +51,11 @@ else:   # every effect once (muscle twice); drive/head σ ratios 0, 1, 2 each tw
 # (kind, mount (ω rad/s, ζ), clock offset s, drive/head σ ratio, seed)
 OUTSIDE = [("mount", (w, z), None, ratio, seed) for w, z, ratio, seed in MOUNTS] + \
     [("clock", None, c, ratio, seed) for c, ratio, seed in CLOCKS]
-# Fitted values are checked against the truth where the σ are known honest: with a clean
-# drive. With a noisy drive the sandwich σ of `diagnosis.robust` still come out ~1.5-2× too
-# small (measured: |z| up to 3.8; README "Known gaps"), so there only the verdict is asserted
-# and the z-scores are printed.
+# Fitted values are checked record by record with a clean drive. With a noisy drive they are
+# checked over independent drive-noise draws (the 8-seed test below), not record by record:
+# the records of one seed share one draw, and seed 1's is a tail draw (beyond all 200 Monte
+# Carlo draws of its own distribution on head z) that moves seat ζ, muscle τ and C_m together;
+# here the verdict is asserted and the z-scores are printed.
 STRICT = [r for r in EFFECT_RUNS if r[1] == 0.0]
 N_CHECKS = sum(len(CASES[n][2]) for n, _, _ in STRICT)
 # family-wise 1 % over every parameter checked: a correct fit lands within Z_MAX σ of truth
@@ -143,19 +144,19 @@ def test_fitted_values_within_2_sigma_as_often_as_a_correct_fit_should(bags):
 
 
 # σ honesty with a noisy drive: independent realisations (one record per seed: the records of
-# one seed share their drive-noise draw, so they are one event, not several). Seat coupling
-# and helmet mass only: the muscle's delay/time-constant trade-off makes its likelihood
-# non-Gaussian at this noise (a record at −7.6σ was the global optimum, its RSS 21 below the
-# truth's: a Wald σ cannot cover it; README "Known gaps").
+# one seed share their drive-noise draw, so they are one event, not several). The muscle's
+# delay/time-constant valley bends at this noise: its σ come from the profile likelihood
+# (`analysis.profile`; with the linearised sandwich alone one record sat at τ −7.6σ).
 NOISY_SEEDS = range(3, 11)
 
 
 def test_fitted_values_within_2_sigma_with_a_drive_twice_as_noisy_as_the_head(bags):
     """Drive σ = 2 × head σ, 8 independent seeds each: |fit − truth| ≤ 2σ for at least the
     binomial 1 % quantile at 95.4 % (the sandwich σ of `diagnosis.robust`, which propagates
-    the drive noise through the fitted model)."""
+    the drive noise through the fitted model; for the named effect widened to its profile-
+    likelihood interval)."""
     z = []
-    for name in ("seat", "helmet"):
+    for name in ("seat", "helmet", "muscle"):
         _, effect, params, pulse = CASES[name]
         for seed in NOISY_SEEDS:
             d, truth = _diagnose(bags, (name, 2.0, seed), effect, params, pulse, 2.0, seed)
@@ -164,7 +165,7 @@ def test_fitted_values_within_2_sigma_with_a_drive_twice_as_noisy_as_the_head(ba
     need = stats.binom.ppf(0.01, len(z), stats.norm.cdf(2) - stats.norm.cdf(-2))
     print(f"noisy drive: {sum(zi <= 2 for zi in z)} of {len(z)} within 2σ (need {need:.0f}); "
           f"|z| {sorted(np.round(z, 1))}")
-    assert len(z) == 3 * len(NOISY_SEEDS)
+    assert len(z) == 7 * len(NOISY_SEEDS)           # ω, ζ; dm; t_delay, τ, K_m, C_m
     assert sum(zi <= 2 for zi in z) >= need, sorted(z)
 
 
