@@ -30,7 +30,7 @@ from .signature import _fit2, _simulate
 
 MOUNT_HZ = (60.0 / (2 * np.pi), 1500.0 / (2 * np.pi))   # the example plugin's ω range
 ACCEL = ("head_fx", "head_fz")
-CLOCK_S = 0.010
+CLOCK_S = 0.010              # ±10 ms: lab offsets are a few ms; beyond that a sync failure
 
 
 def _bic(rss, n, k):

@@ -40,7 +40,8 @@ from scipy.signal import lfilter
 from .fitting import floors_for
 
 ALPHA = 0.01                 # false-alarm rate per record of the completeness test
-NULL_DRAWS = 128             # simulated records of the null per model judged
+NULL_DRAWS = 128             # simulated records of the null per model judged: the bounds use
+                             # their mean and variance, the latter to √(2/127) ≈ 13 %
 _BURN = 200                  # samples discarded while the simulated head noise's filter starts
 
 

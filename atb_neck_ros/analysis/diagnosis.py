@@ -11,13 +11,14 @@ residual noise floor, the baseline counted with k = 0; its likelihood part scale
 record's noise, `robust`), the explained fraction of the baseline residual, parameters with
 1-σ uncertainty (sandwich), parameters on a bound. Candidates are ranked by the fit (BIC).
 
-Verdict (SPEC §6): ``high`` needs ΔBIC ≤ −10, ≥ 10 better than the runner-up, no fitted
-parameter of the effect on a bound, ≥ 10 better than each rival outside the library
-(`alternatives`: a head-sensor mount, a clock offset), completeness (`completeness.consistent`: the residual, channel
-by channel, is what a correct model leaves: the head sensor's noise and the drive's through the
-model) after adding it or after a greedy continuation
-with further library effects, and no misnaming (`_chain_failures`: the named effect carries the
-chain, every addition is significant, off its bounds and of non-negligible size).
+Verdict (SPEC §6): ``high`` needs ΔBIC ≤ −10, ≥ 10 better than the runner-up and than each
+rival outside the library (`alternatives`: a head-sensor mount, a clock offset), no fitted
+parameter of the effect on a bound, completeness (`completeness.consistent`: the residual,
+channel by channel, is what a correct model leaves — the head sensor's noise and the drive's
+through the model) after adding it or after a greedy continuation with further library
+effects, and no misnaming (`_chain_failures`: the named effect carries the chain, every
+addition is significant, off its bounds and of non-negligible size). The named effect's σ are
+profile-likelihood intervals (`profile`).
 ``ambiguous`` when significant but any of those fails; ``none`` when no candidate is
 significant. Every bound below is derived in its docstring from the distribution of its
 statistic when the model is correct; none is tuned on our bags.
@@ -66,7 +67,8 @@ def robust(fit_: Fit, problem, draws: int = 24, seed: int = 0, null_spec=None) -
 
     Returns ``uncertainty`` (1-σ, SI; never below the white-residual σ, which also carries any
     misfit; for the effect named `high`, `diagnose` widens it to the profile-likelihood
-    interval at the same noise scale, `profile`), ``cov_z`` (the sandwich in the fit's [0, 1] coordinates) and ``lr_scale`` c = tr(B₀A)/rank ≥ 1, the mean eigenvalue of the sandwich over
+    interval at the same noise scale, `profile`), ``cov_z`` (the sandwich in the fit's [0, 1]
+    coordinates) and ``lr_scale`` c = tr(B₀A)/rank ≥ 1, the mean eigenvalue of the sandwich over
     the white covariance (unit variance in floors): the likelihood-ratio statistic of the fit,
     under this noise, is c times what white noise would give (Rotnitzky & Jewell 1990,
     Biometrika 77:485), so the ΔBIC's likelihood part is divided by c (`adjusted_dbic`).
