@@ -11,7 +11,7 @@ library effect added, and scored like a candidate (BIC on the same whitened resi
 
 - ``sensor mount``: measured = H(predicted) on the head accelerometer channels, H the
   base-excited second-order filter of SPEC §8.4 (`model.measurement.base_excited`), ω over the
-  example plugin's range, ζ 0.02–1; 2 parameters;
+  example plugin's range, ζ 0.01–1; 2 parameters;
 - ``clock offset``: every head channel read δ late, |δ| ≤ CLOCK_S; 1 parameter.
 
 The verdict (`diagnosis._verdict`) requires the named effect to beat each by the SPEC's
@@ -47,15 +47,18 @@ def measurement_alternatives(problem, spec) -> list:
     chans = [(name, tm, meas, sigma, getattr(r, name)) for name, tm, meas, sigma in problem.chans]
     start = max(0, int(np.searchsorted(problem.t, min(c[1][0] for c in chans) - 0.05)))
     t = problem.t[start:]
-    tu = np.linspace(t[0], t[-1], len(t))      # uniform stamps (ns jitter is immaterial)
+    tu = np.linspace(t[0], t[-1], len(t))      # the filter's uniform grid
     out = []
 
     def mount(f_hz, zeta):
         abc = base_excited(2 * np.pi * f_hz, zeta)
         parts = []
         for name, tm, meas, sigma, x in chans:
-            y = response(*abc, tu, x[start:]) if name in ACCEL else x[start:]
-            parts.append((np.interp(tm, tu, y) - meas) / sigma)
+            if name in ACCEL:
+                y = np.interp(tm, tu, response(*abc, tu, np.interp(tu, t, x[start:])))
+            else:
+                y = np.interp(tm, t, x[start:])
+            parts.append((y - meas) / sigma)
         return np.concatenate(parts)
     if any(c[0] in ACCEL for c in chans) and len(t) > 8:
         # a coarse grid (the mount band is 3.2 octaves: 8 % steps), refined by least squares

@@ -37,7 +37,7 @@ from scipy import stats
 from scipy.linalg import solve_toeplitz
 from scipy.signal import lfilter
 
-from .fitting import floors_for
+from .fitting import PENALTY, floors_for
 
 ALPHA = 0.01                 # false-alarm rate per record of the completeness test
 NULL_DRAWS = 128             # simulated records of the null per model judged: the bounds use
@@ -61,9 +61,13 @@ def drive_noise_responses(problem, spec, draws: int, seed: int = 0) -> list:
         have += [np.zeros(problem.n)] * (draws - len(have))
     elif len(have) < draws:
         base = problem.residual(spec)
-        while len(have) < draws:
+        tries = 0
+        while len(have) < draws and tries < 4 * draws:
+            tries += 1
             noise = rng.normal(0.0, 1.0, problem.f.shape) * sd
-            have.append(replace(problem, f=problem.f + noise).residual(spec) - base)
+            r = replace(problem, f=problem.f + noise).residual(spec)
+            if not np.any(r == PENALTY):         # PENALTY: the model rejected this draw
+                have.append(r - base)
     return have[:draws]
 
 
@@ -105,7 +109,9 @@ def residual_stats(fit_, problem, draws: int = NULL_DRAWS, seed: int = 0) -> dic
     the sensor's noise alone (its colour included: a filtered sensor is not structure) — and
     d* one Monte Carlo draw of the drive noise through the model (`drive_noise_responses`).
     Each draw re-estimates the head noise from its own simulated quiet segment, as the record
-    does, so that estimate's own uncertainty is in the null. From NULL_DRAWS draws:
+    does, and scales its drive part by a χ²_ν/ν factor (ν = the quiet drive samples behind
+    the drive σ, less one), so both estimates' own uncertainty is in the null. From NULL_DRAWS
+    draws:
 
     - variance: V = mean(r²) / (s_e² + v_d), s_e² the quiet measured variance, v_d the draws'
       mean drive part over the window. Under the null V is a ratio of two quadratic forms in
@@ -117,9 +123,10 @@ def residual_stats(fit_, problem, draws: int = NULL_DRAWS, seed: int = 0) -> dic
       any colour, shifted by the drive part. Taken given the magnitude: δ is regressed on V
       over the draws (a draw with more drive noise than usual has both a larger V and more
       low-frequency colour; the variance test judges the magnitude, so the two tests are
-      nearly independent), and Q = Σₖ (δₖ − δ̂ₖ(V))² / sₖ², sₖ the regression's residual SD,
-      is compared with the same Q over the draws: a scaled χ² matched to their mean and
-      variance (Satterthwaite). Bound: its quantile at 1 − α′. A structured residual (a ring,
+      nearly independent), and Q = Σₖ (δₖ − δ̂ₖ(V))² / sₖ², sₖ the regression's residual SD
+      (the record's prediction error and the draws' residuals both taken out of sample:
+      scaled by √(1 + x₀ᵀ(XᵀX)⁻¹x₀), leave-one-out), is compared with the same Q over the
+      draws: a scaled χ² matched to their mean and variance (Satterthwaite). Bound: its quantile at 1 − α′. A structured residual (a ring,
       a slow drift) moves every lag; lag 1 alone is reported as ``lag1``.
 
     α′ = ALPHA / (2 · channels) (Bonferroni over both tests on every channel): a correct
@@ -142,8 +149,12 @@ def _residual_stats(spec, problem, draws, seed):
     floors = floors_for(problem, spec)
     quiet = problem.quiet
     resp = drive_noise_responses(problem, spec, draws, seed)
+    if len(resp) < draws // 2:    # the model rejects noisy drives: judged on head noise alone
+        resp = [np.zeros(problem.n)] * draws
+    draws = len(resp)
     rng = np.random.default_rng(seed + 1)
     a1 = ALPHA / (2 * len(problem.chans))
+    nu_d = float(getattr(problem, "drive_noise_dof", 0.0))
     qchans = {c[0]: c for c in quiet.chans} if quiet is not None else {}
     out, i = {}, 0
     for name, tm, _, sigma in problem.chans:
@@ -161,28 +172,38 @@ def _residual_stats(spec, problem, draws, seed):
         K = max(1, min(len(fl.acf) if fl else 10, nq // 5, n // 5))
         acov_e = _acov(head_q, range(K + 1)) * nq / max(nq - 1, 1)
         e = _stationary(rng, acov_e, draws, n + nq)
-        star_q, star_s = e[:, :nq], d + e[:, nq:]
         v_d = float(np.mean(d * d))                  # the drive part, mean over the window
+        # the drive σ is itself estimated (ν samples): the true one differs from it by a
+        # χ²_ν/ν factor in variance, so each draw's drive part is scaled by one such factor
+        g = rng.chisquare(nu_d, draws) / nu_d if nu_d > 0 else np.ones(draws)
+        star_q, star_s = e[:, :nq], d * np.sqrt(g)[:, None] + e[:, nq:]
         num = np.mean(star_s ** 2, axis=1)
         den = star_q.var(axis=1, ddof=1) + v_d
         # the record: its mean square against the head noise (quiet) + the drive part
-        ratio = float(np.mean(seg * seg) / (float(np.var(head_q, ddof=1)) + v_d))
-        mu = float(np.mean(num / den))
+        ratio = float(np.mean(seg * seg) / max(float(np.var(head_q, ddof=1)) + v_d, 1e-300))
         nu1 = 2.0 * num.mean() ** 2 / max(num.var(ddof=1), 1e-300)
         nu2 = 2.0 * den.mean() ** 2 / max(den.var(ddof=1), 1e-300)
+        # E[V] ≈ scale · E[F(ν₁, ν₂)]: the F quantile times the ratio of the means
+        mu = float(num.mean() / max(den.mean(), 1e-300))
         v_crit = mu * float(stats.f.ppf(1 - a1, nu1, nu2))
+        v_star = num / np.maximum(den, 1e-300)
         # colour given magnitude: δ regressed on the draws' V (more drive noise than usual
         # raises both; the variance test already judges the magnitude)
         delta = _acf(seg, K) - _acf(head_q, K)
         deltas = _acf(star_s, K) - _acf(star_q, K)
-        v_star = num / den
         X = np.c_[np.ones(draws), v_star]
         coef, *_ = np.linalg.lstsq(X, deltas, rcond=None)
         res = deltas - X @ coef
         sd = np.sqrt(np.sum(res * res, axis=0) / (draws - 2)) + 1e-12
-        dev = delta - np.array([1.0, ratio]) @ coef
+        # out of sample on both sides: the record's prediction error has variance
+        # s²(1 + x₀ᵀ(XᵀX)⁻¹x₀), a draw's leave-one-out residual is res/(1 − h)
+        XtX = np.linalg.pinv(X.T @ X)
+        x0 = np.array([1.0, ratio])
+        h = np.einsum("ij,jk,ik->i", X, XtX, X)
+        dev = (delta - x0 @ coef) / np.sqrt(1.0 + x0 @ XtX @ x0)
         t2 = float(np.sum((dev / sd) ** 2))
-        null_q = np.sum((res / sd) ** 2, axis=1) * (1.0 + 2.0 / draws)
+        loo = res / np.maximum(1.0 - h, 1e-6)[:, None] * np.sqrt(1.0 - h)[:, None]
+        null_q = np.sum((loo / sd) ** 2, axis=1)
         scale = null_q.var(ddof=1) / (2.0 * null_q.mean())
         t2_crit = scale * float(stats.chi2.ppf(1 - a1, 2.0 * null_q.mean() ** 2
                                                / null_q.var(ddof=1)))

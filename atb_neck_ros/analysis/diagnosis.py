@@ -17,8 +17,8 @@ parameter of the effect on a bound, completeness (`completeness.consistent`: the
 channel by channel, is what a correct model leaves — the head sensor's noise and the drive's
 through the model) after adding it or after a greedy continuation with further library
 effects, and no misnaming (`_chain_failures`: the named effect carries the chain, every
-addition is significant, off its bounds and of non-negligible size). The named effect's σ are
-profile-likelihood intervals (`profile`).
+addition is significant, off its bounds and of non-negligible size). The σ of an effect named
+`high` are profile-likelihood intervals (`profile`).
 ``ambiguous`` when significant but any of those fails; ``none`` when no candidate is
 significant. Every bound below is derived in its docstring from the distribution of its
 statistic when the model is correct; none is tuned on our bags.
@@ -214,12 +214,14 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     base = Fit(spec, [], np.zeros(0), rss_given, problem.n, None, True, "baseline as given")
     progress(f"fitting {len(names)} candidates: {', '.join(names)}")
     fits = _fit_all(problem, base.spec, names, workers, progress, refit, with_stats=True)
-    # the best candidate polished at the full rate: the search converges on the 1/3-rate
-    # record and its short full-rate refinement stops on its budget, up to ~1 σ away
-    top = min(fits, key=lambda n: fits[n].bic)
-    polished = fit(problem, fits[top].spec, fits[top].free, starts=1, probes=0, coarse=False)
-    if polished.rss < fits[top].rss and polished.jac is not None:
-        fits[top] = polished
+    # the best two polished at the full rate (the named one and the one it must be separated
+    # from): the search converges on the 1/3-rate record and its short full-rate refinement
+    # stops on its budget, up to ~1 σ away
+    for top in sorted(fits, key=lambda n: fits[n].bic)[:2]:
+        polished = fit(problem, fits[top].spec, fits[top].free, starts=1, probes=0,
+                       coarse=False)
+        if polished.rss < fits[top].rss and polished.jac is not None:
+            fits[top] = polished
     # significance under the record's noise (`robust`): only a candidate significant under
     # white noise can be significant at all (the adjustment only shrinks the evidence)
     rob, dbic = {}, {}
@@ -335,7 +337,8 @@ def _verdict(problem, base, ranked, rob, workers, progress, refit=(), alts=()):
         complete = consistent(cur, problem, st)
     completeness = {"chain": chain, "by_channel": st}
     if not complete:
-        bad = [f"{k} {v['rms_over_noise']:.2f}× floor, Q {v['portmanteau']:.0f}/"
+        bad = [f"{k} {v['rms_over_noise']:.2f}× floor, V {v['variance_ratio']:.2f}/"
+               f"{v['variance_bound']:.2f}, Q {v['portmanteau']:.0f}/"
                f"{v['portmanteau_bound']:.0f}" for k, v in st.items() if not v["consistent"]]
         failures.append(f"partly explained by {best_name}; something outside the library "
                         f"remains (after {' + '.join(chain)}: {'; '.join(bad)})")

@@ -38,6 +38,7 @@ class Problem:
     noise: dict = field(default_factory=dict)      # measured-channel noise σ (SI)
     floors: dict = field(default_factory=dict)     # name -> NoiseFloor: the σ that whitens
     drive_noise: tuple = (0.0, 0.0, 0.0)           # drive sensor σ per axis (SI, quiet segment)
+    drive_noise_dof: float = 0.0                   # samples behind that σ, less one
     quiet: "Problem | None" = None                 # the quiet segment, unwhitened (σ = 1)
     baseline_rss: float = float("inf")     # set by the diagnosis for the current base model
 
@@ -64,7 +65,7 @@ class Problem:
 
 def noise_floors(run, chs) -> tuple:
     """(measured σ, residual NoiseFloor) per fitted channel of ``run`` (its config's model),
-    and the drive sensor's σ per axis (about the mean, same quiet segment).
+    the drive sensor's σ per axis (about the mean, same quiet segment) and its dof.
 
     The fits whiten by the residual floor, not by the measured channel's noise: the fits
     minimise Σ (residual/σ)², and least squares weighs channels correctly (and BIC's
@@ -81,7 +82,7 @@ def noise_floors(run, chs) -> tuple:
             floors[name] = residual_floor(chs[name], t0, t1)
     quiet = run.drive[(run.t >= t0) & (run.t <= t1)]
     drive = tuple(float(v) for v in quiet.std(axis=0, ddof=1)) if len(quiet) > 20 else (0.0,) * 3
-    return noise, floors, drive
+    return noise, floors, drive, max(len(quiet) - 1, 0)
 
 
 def floors_for(problem: Problem, spec: ModelSpec) -> dict:
@@ -117,7 +118,7 @@ def make_problem(run, window=WINDOW, topic="/head/imu") -> Problem:
     chs = channels(run, topic)
     t_end = run.t_ref + window[1]
     keep = run.t <= t_end + 0.005
-    noise, floors, drive = noise_floors(run, chs)
+    noise, floors, drive, drive_dof = noise_floors(run, chs)
     chans = []
     for name in floors:
         ch = chs[name]
@@ -129,7 +130,7 @@ def make_problem(run, window=WINDOW, topic="/head/imu") -> Problem:
                         f"({window[0] * 1e3:+.0f} to {window[1] * 1e3:+.0f} ms from "
                         f"{run.ref_label}); a fit needs at least {MIN_SAMPLES}")
     return Problem(run.t[keep], run.drive[keep], chans, run.t_ref, n, noise, floors, drive,
-                   _quiet_problem(run, chs, list(floors)))
+                   drive_dof, _quiet_problem(run, chs, list(floors)))
 
 
 def free_params(spec: ModelSpec, extra=()) -> list:

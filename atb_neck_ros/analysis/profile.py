@@ -21,21 +21,23 @@ from __future__ import annotations
 
 import numpy as np
 
-from .fitting import _apply, fit
+from .fitting import _apply, _z, fit
 
-def _profile(problem, f, i, z_i):
-    """min RSS with parameter i fixed at normalised value z_i, the others refitted from the
-    optimum (the same short refit at every point, so Δ compares like with like)."""
+
+def _profile(problem, f, i, z_i, start=None):
+    """(min RSS, spec) with parameter i fixed at normalised value z_i, the others refitted
+    from ``start`` (a spec; the optimum's when None) — the same refit budget at every point,
+    warm-started from the neighbouring point outwards so each follows the valley."""
     free = [p for j, p in enumerate(f.free) if j != i]
-    z = np.array(f.z, float)
+    z = _z(start, f.free) if start is not None else np.array(f.z, float)
     z[i] = z_i
     spec = _apply(f.spec, f.free, z)
+    r = problem.residual(spec)
     if not free:
-        r = problem.residual(spec)
-        return float(r @ r)
-    g = fit(problem, spec, free, starts=1, probes=0, max_nfev=8 * (len(free) + 1),
+        return float(r @ r), spec
+    g = fit(problem, spec, free, starts=1, probes=0, max_nfev=10 * (len(free) + 1),
             coarse=False)
-    return min(g.rss, float(np.sum(problem.residual(spec) ** 2)))
+    return (g.rss, g.spec) if g.rss < float(r @ r) else (float(r @ r), spec)
 
 
 def profile_sigma(problem, f, cov_z, names=None) -> dict:
@@ -43,7 +45,8 @@ def profile_sigma(problem, f, cov_z, names=None) -> dict:
     effects ``names`` when given). ``cov_z``: the sandwich covariance in the fit's normalised
     coordinates (`diagnosis.robust`).
 
-    The profile is evaluated at ±1, ±2, ±3 sandwich σ s₀ (inside the range); the interval is
+    The profile is evaluated at ±1, ±2, ±3 sandwich σ s₀ (inside the range, each point's
+    refit starting from the one inside it); the interval is
     {v : Δ(v) ≤ κ} with Δ taken from the lowest profile value found (the RSS surface of a
     delay is rough at the sample scale, so the optimum found may be a neighbour's), its edges
     interpolated in √Δ (exact for a quadratic valley) and extrapolated the same way beyond 3 s₀.
@@ -61,10 +64,12 @@ def profile_sigma(problem, f, cov_z, names=None) -> dict:
         if not (s0 > 0 and kappa > 0):
             continue
         z0 = float(f.z[i])
-        pts = {0: _profile(problem, f, i, z0)}
-        for m in (-3, -2, -1, 1, 2, 3):
-            if 0.0 <= z0 + m * s0 <= 1.0:
-                pts[m] = _profile(problem, f, i, z0 + m * s0)
+        pts = {0: _profile(problem, f, i, z0)[0]}
+        for side in (-1, 1):
+            start = None
+            for m in (1, 2, 3):
+                if 0.0 <= z0 + side * m * s0 <= 1.0:
+                    pts[side * m], start = _profile(problem, f, i, z0 + side * m * s0, start)
         low = min(pts.values())
         half = [s0]
         for side in (-1, 1):

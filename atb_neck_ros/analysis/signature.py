@@ -52,8 +52,8 @@ CHANNEL_WORDS = {"head_fz": "head z", "head_fx": "head x", "head_rate": "head pi
 def residual_signature(problem, spec, structured, baseline=None) -> list:
     """Signature entries of the residual of ``spec`` on ``problem`` (best first), [] when no
     channel has significant structure. ``structured``: the channels whose residual fails a
-    completeness test of the diagnosis (`diagnosis.structured_channels`: the F bound on its
-    variance or the portmanteau test of its colour, against the noise floor, SPEC §8.1), so
+    completeness test of the diagnosis (`completeness.structured_channels`: its variance or
+    its colour against what a correct model leaves, SPEC §8.1), so
     the signature describes exactly what the verdict found unexplained.
 
     ``baseline``: the config's own spec. The chain's effects may already mimic part of a
