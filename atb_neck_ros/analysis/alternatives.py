@@ -26,15 +26,12 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from ..model.measurement import base_excited, response
+from .fitting import bic
 from .signature import _fit2, _simulate
 
 MOUNT_HZ = (60.0 / (2 * np.pi), 1500.0 / (2 * np.pi))   # the example plugin's ω range
 ACCEL = ("head_fx", "head_fz")
 CLOCK_S = 0.010              # ±10 ms: lab offsets are a few ms; beyond that a sync failure
-
-
-def _bic(rss, n, k):
-    return n * np.log(rss / n) + k * np.log(n)
 
 
 def measurement_alternatives(problem, spec) -> list:
@@ -49,17 +46,17 @@ def measurement_alternatives(problem, spec) -> list:
     t = problem.t[start:]
     tu = np.linspace(t[0], t[-1], len(t))      # the filter's uniform grid
     out = []
+    # what the mount does not change, once: the accelerometers' prediction on the filter's
+    # grid, and the other channels' whitened residual
+    on_grid = {name: np.interp(tu, t, x[start:]) for name, *_, x in chans if name in ACCEL}
+    fixed = {name: (np.interp(tm, t, x[start:]) - meas) / sigma
+             for name, tm, meas, sigma, x in chans if name not in ACCEL}
 
     def mount(f_hz, zeta):
         abc = base_excited(2 * np.pi * f_hz, zeta)
-        parts = []
-        for name, tm, meas, sigma, x in chans:
-            if name in ACCEL:
-                y = np.interp(tm, tu, response(*abc, tu, np.interp(tu, t, x[start:])))
-            else:
-                y = np.interp(tm, t, x[start:])
-            parts.append((y - meas) / sigma)
-        return np.concatenate(parts)
+        return np.concatenate([
+            (np.interp(tm, tu, response(*abc, tu, on_grid[name])) - meas) / sigma
+            if name in ACCEL else fixed[name] for name, tm, meas, sigma, _ in chans])
     if any(c[0] in ACCEL for c in chans) and len(t) > 8:
         # a coarse grid (the mount band is 3.2 octaves: 8 % steps), refined by least squares
         f, z, rss, _ = _fit2(mount, *MOUNT_HZ, zetas=(0.05, 0.15, 0.3, 0.5, 0.8), n_f=16)
@@ -78,5 +75,5 @@ def measurement_alternatives(problem, spec) -> list:
                          "(stamps ahead of the drive's)",
                 "params": {"offset_s": float(sol.x)}, "rss": float(sol.fun), "k": 1})
     for a in out:
-        a["bic"] = float(_bic(a["rss"], n, a["k"]))
+        a["bic"] = float(bic(a["rss"], n, a["k"]))
     return out

@@ -124,10 +124,11 @@ def residual_stats(fit_, problem, draws: int = NULL_DRAWS, seed: int = 0) -> dic
       over the draws (a draw with more drive noise than usual has both a larger V and more
       low-frequency colour; the variance test judges the magnitude, so the two tests are
       nearly independent), and Q = Σₖ (δₖ − δ̂ₖ(V))² / sₖ², sₖ the regression's residual SD
-      (the record's prediction error and the draws' residuals both taken out of sample:
-      scaled by √(1 + x₀ᵀ(XᵀX)⁻¹x₀), leave-one-out), is compared with the same Q over the
-      draws: a scaled χ² matched to their mean and variance (Satterthwaite). Bound: its quantile at 1 − α′. A structured residual (a ring,
-      a slow drift) moves every lag; lag 1 alone is reported as ``lag1``.
+      (the record's prediction error scaled by √(1 + x₀ᵀ(XᵀX)⁻¹x₀), the draws' residuals
+      studentised by √(1 − h), so both have the regression's variance), is compared with the
+      same Q over the draws: a scaled χ² matched to their mean and variance (Satterthwaite).
+      Bound: its quantile at 1 − α′. A structured residual (a ring, a slow drift) moves every
+      lag; lag 1 alone is reported as ``lag1``.
 
     α′ = ALPHA / (2 · channels) (Bonferroni over both tests on every channel): a correct
     model is called incomplete in at most ALPHA = 1 % of records (measured: 0 of 72 held-out
@@ -136,40 +137,41 @@ def residual_stats(fit_, problem, draws: int = NULL_DRAWS, seed: int = 0) -> dic
 
     ``rms_over_noise`` stays the residual's RMS over the residual floor σ̂ (what the fits
     minimise, SPEC §8.1); ``variance_ratio`` is V, ``variance_expected`` μ."""
-    spec = fit_.spec
     cache = problem.__dict__.setdefault("_stats", {})
-    key = (repr(spec), draws, seed)
+    key = (repr(fit_.spec), draws, seed)
     if key not in cache:
-        cache[key] = _residual_stats(spec, problem, draws, seed)
+        cache[key] = _residual_stats(fit_.spec, problem, draws, seed)
     return cache[key]
+
+
+def store_stats(problem, spec, st):
+    """Put `residual_stats` of ``spec`` computed elsewhere (a fit worker) into the problem's
+    cache, under the key `residual_stats` looks up with its defaults."""
+    problem.__dict__.setdefault("_stats", {})[(repr(spec), NULL_DRAWS, 0)] = st
 
 
 def _residual_stats(spec, problem, draws, seed):
     r = problem.residual(spec)
     floors = floors_for(problem, spec)
-    quiet = problem.quiet
     resp = drive_noise_responses(problem, spec, draws, seed)
     if len(resp) < draws // 2:    # the model rejects noisy drives: judged on head noise alone
         resp = [np.zeros(problem.n)] * draws
     draws = len(resp)
     rng = np.random.default_rng(seed + 1)
     a1 = ALPHA / (2 * len(problem.chans))
-    nu_d = float(getattr(problem, "drive_noise_dof", 0.0))
-    qchans = {c[0]: c for c in quiet.chans} if quiet is not None else {}
+    nu_d = float(problem.drive_noise_dof)
+    # the measured channels at rest (`make_problem` always builds the quiet problem)
+    quiet = {name: meas for name, _, meas, _ in problem.quiet.chans}
     out, i = {}, 0
     for name, tm, _, sigma in problem.chans:
         n = len(tm)
-        fl = floors.get(name)
-        s_hat = fl.sigma if fl else sigma
+        fl = floors[name]
         seg = r[i:i + n] * sigma                               # SI
         d = np.array([x[i:i + n] for x in resp]) * sigma
         i += n
-        if name in qchans:
-            head_q = qchans[name][2]
-        else:                    # no quiet segment: the scored residual's start stands in
-            head_q = seg[:min(n, 50)]
+        head_q = quiet[name]
         nq = len(head_q)
-        K = max(1, min(len(fl.acf) if fl else 10, nq // 5, n // 5))
+        K = max(1, min(len(fl.acf), nq // 5, n // 5))
         acov_e = _acov(head_q, range(K + 1)) * nq / max(nq - 1, 1)
         e = _stationary(rng, acov_e, draws, n + nq)
         v_d = float(np.mean(d * d))                  # the drive part, mean over the window
@@ -196,20 +198,20 @@ def _residual_stats(spec, problem, draws, seed):
         res = deltas - X @ coef
         sd = np.sqrt(np.sum(res * res, axis=0) / (draws - 2)) + 1e-12
         # out of sample on both sides: the record's prediction error has variance
-        # s²(1 + x₀ᵀ(XᵀX)⁻¹x₀), a draw's leave-one-out residual is res/(1 − h)
+        # s²(1 + x₀ᵀ(XᵀX)⁻¹x₀), a draw's residual s²(1 − h): both scaled to s²
         XtX = np.linalg.pinv(X.T @ X)
         x0 = np.array([1.0, ratio])
         h = np.einsum("ij,jk,ik->i", X, XtX, X)
         dev = (delta - x0 @ coef) / np.sqrt(1.0 + x0 @ XtX @ x0)
         t2 = float(np.sum((dev / sd) ** 2))
-        loo = res / np.maximum(1.0 - h, 1e-6)[:, None] * np.sqrt(1.0 - h)[:, None]
-        null_q = np.sum((loo / sd) ** 2, axis=1)
+        studentised = res / np.sqrt(np.maximum(1.0 - h, 1e-12))[:, None]
+        null_q = np.sum((studentised / sd) ** 2, axis=1)
         scale = null_q.var(ddof=1) / (2.0 * null_q.mean())
         t2_crit = scale * float(stats.chi2.ppf(1 - a1, 2.0 * null_q.mean() ** 2
                                                / null_q.var(ddof=1)))
-        out[name] = {"rms_over_noise": float(np.sqrt(np.mean(seg * seg)) / s_hat),
+        out[name] = {"rms_over_noise": float(np.sqrt(np.mean(seg * seg)) / fl.sigma),
                      "lag1": float(_acf(seg, 1)[0]),
-                     "floor": s_hat, "n": n,
+                     "floor": fl.sigma, "n": n,
                      "variance_ratio": ratio, "variance_expected": mu,
                      "variance_bound": v_crit,
                      "portmanteau": t2, "portmanteau_bound": t2_crit,

@@ -35,7 +35,7 @@ import numpy as np
 from ..errors import UserError
 from ..model.effects import REGISTRY
 from .alternatives import measurement_alternatives
-from .completeness import (NULL_DRAWS, consistent, drive_noise_responses, residual_stats,
+from .completeness import (consistent, drive_noise_responses, residual_stats, store_stats,
                            structured_channels)
 from .fitting import Fit, _z, fit, make_problem
 from .profile import profile_sigma
@@ -183,7 +183,7 @@ def _fit_all(problem, base_spec, names, workers, progress, refit=(), with_stats=
         for k, (name, f, st) in enumerate(results, 1):
             out[name] = f
             if st is not None:
-                problem.__dict__.setdefault("_stats", {})[(repr(f.spec), NULL_DRAWS, 0)] = st
+                store_stats(problem, f.spec, st)
             progress(f"fitted {name} ({k}/{len(jobs)})")
         return out
     if workers > 1 and len(jobs) > 1:
@@ -295,19 +295,16 @@ def _verdict(problem, base, ranked, rob, workers, progress, refit=(), alts=()):
     failures = []
     if len(ranked) > 1:
         second, f2 = ranked[1]
-        ln_n = np.log(best.n)
         # the likelihood part of the gap, scaled by the larger of the two noise scales
-        c = max(c_best, rob[second]["lr_scale"])
-        gap = ((f2.bic - f2.k * ln_n) - (best.bic - best.k * ln_n)) / c + (f2.k - best.k) * ln_n
+        gap = adjusted_dbic(f2.bic - best.bic, f2.k - best.k, best.n,
+                            max(c_best, rob[second]["lr_scale"]))
         if gap < SEPARATED:
             failures.append(f"not separated from {second} (ΔBIC gap {gap:.1f} < "
                             f"{SEPARATED:g})")
     # rivals outside the library (`alternatives`); a measurement effect named is one itself
     if REGISTRY[best_name].measurement is None:
-        ln_n = np.log(best.n)
         for alt in alts:
-            gap = ((alt["bic"] - alt["k"] * ln_n) - (best.bic - best.k * ln_n)) / c_best \
-                + (alt["k"] - best.k) * ln_n
+            gap = adjusted_dbic(alt["bic"] - best.bic, alt["k"] - best.k, best.n, c_best)
             if gap < SEPARATED:
                 failures.append(f"not separated from {alt['label']} (outside the library; "
                                 f"ΔBIC gap {gap:.1f} < {SEPARATED:g})")

@@ -174,8 +174,7 @@ class Fit:
 
     @property
     def bic(self) -> float:
-        """Gaussian BIC with the residual variance estimated: n·ln(RSS/n) + k·ln(n)."""
-        return self.n * np.log(self.rss / self.n) + self.k * np.log(self.n)
+        return bic(self.rss, self.n, self.k)
 
     @property
     def rms(self) -> float:
@@ -213,6 +212,11 @@ class Fit:
             return {}
         return {f"{name}.{p.name}": float(np.sqrt(max(cov[i, i], 0.0)))
                 for i, (name, p) in enumerate(self.free)}
+
+
+def bic(rss: float, n: int, k: int) -> float:
+    """Gaussian BIC with the residual variance estimated: n·ln(RSS/n) + k·ln(n)."""
+    return n * np.log(rss / n) + k * np.log(n)
 
 
 def _quasi_random(k, m, seed):
