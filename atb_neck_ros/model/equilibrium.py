@@ -4,8 +4,8 @@ A root solve (MINPACK hybr) of the generalised force at rest, g(q) + Q_joint(q) 
 q = 0; free fall gives q = 0. Where that solve finds no root, or only an unstable one (zero
 joint stiffness, thesis model i: the balanced posture), our reading is a gradient-flow
 relaxation from q ≈ 0 to a stable equilibrium (for model i at 1 G: the head sagged onto its
-stops), polished by the same solve. The same equations as the step (``chain.chain_terms_for``,
-``chain.joint_forces``, the drive filter at rest), so the compiled path and the Python path
+stops), polished by the same solve. The same equations as the step (``chain.chain``,
+``model.joint_forces``, the drive filter at rest), so the compiled path and the Python path
 start from this one posture when the compiled Newton solve does not converge.
 """
 
@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import UserError
-from .chain import chain_terms_for, joint_forces
+from .chain import chain, pack_chain
 
 M_TOTAL_HINT = 7.0   # kg, mobility scale of the slip in the equilibrium relaxation
 
@@ -24,15 +24,15 @@ def tolerance(fx, fz) -> float:
     return 1e-6 * (1 + abs(fx) + abs(fz))
 
 
-def static_equilibrium(model, t, fx, fz, terms_at=None, joint=None) -> tuple:
+def static_equilibrium(model, t, fx, fz) -> tuple:
     """The free coordinates at rest under the drive sample (t s, fx, fz m/s²), in the order
-    of ``model.free``. ``terms_at`` / ``joint``: the chain and joint-law evaluators when the
-    caller has them built already (else built here). UserError when there is none."""
+    of ``model.free``. UserError when there is none."""
+    from .model import joint_forces
     free = model.free
     if not free:
         return ()
-    terms_at = terms_at or chain_terms_for(model.segments, free)
-    joint = joint or joint_forces(model.terms)
+    P = tuple(pack_chain(model.segments, free))
+    joint = joint_forces(model.terms)
     filt = model.drive_filter
     xf = tuple(filt.init(fx, fz)) if filt else ()
 
@@ -41,7 +41,7 @@ def static_equilibrium(model, t, fx, fz, terms_at=None, joint=None) -> tuple:
         for i, v in zip(free, qf):
             q[i] = float(v)
         fTx, fTz = filt.torso(xf, fx, fz) if filt else (fx, fz)
-        _, _, g, _ = terms_at(q[1], q[2], 0.0, 0.0, fTx, fTz)
+        g = chain(P, q[1], q[2], 0.0, 0.0, fTx, fTz)[9:12]
         Q = joint(q[0], q[1], q[2], 0.0, 0.0, 0.0, t, None)
         return [g[i] + Q[i] for i in free]
 

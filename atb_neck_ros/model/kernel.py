@@ -1,15 +1,17 @@
-"""Compiled batch kernel: the chain, the library's force laws, the seat filter and RK4 in one
-numba function, for :func:`~atb_neck_ros.model.simulator.simulate` on library models.
+"""Compiled kernel: the chain's equations (``model.chain``), the library's force laws (each
+effect module's ``law``, ``effects.pitch_joint.atb_torque``, ``seat_coupling``'s filter) and
+RK4 compiled together (numba), for :func:`~atb_neck_ros.model.simulator.simulate` and the
+node's streaming step on library models.
 
-The same equations as the general Python path (``chain.chain_terms``, ``chain.solve_free``,
-the slip laws, ``Simulator._integrate`` and its output row) written out over a flat parameter
-vector, and the ATB pitch law compiled from ``effects.pitch_joint.atb_torque`` itself; test/model/test_kernel.py proves every effect combination equal to
-the general kernel to 1e-12. Any effect the kernel does not know (a plugin, a changed library
-entry: checked by identity) or a model hook it does not implement sends ``simulate`` back to
-the general Python path, as does a missing numba.
+Nothing physical is written here: the functions it compiles are the ones the Python path
+calls (``chain.accelerations``, ``chain.output_row``, the effects' laws), over a flat parameter
+vector packed by :func:`pack`. Any effect the kernel does not pack (a plugin, a changed
+library entry: checked by identity) or a model hook it does not implement sends ``simulate``
+back to the Python path, as does a missing numba.
 
 Compiled code is cached on disk (numba ``cache=True``, next to this file, else numba's user
-cache directory); with no writable cache location it is compiled in memory once per process.
+cache directory), keyed by the sources it compiles (numba checks only this file's stamp); with
+no writable cache location it is compiled in memory once per process.
 """
 
 from __future__ import annotations
@@ -18,25 +20,33 @@ import math
 
 import numpy as np
 
+from . import chain as chain_module
+from .chain import FREE0, FREE1, FREE2, accelerations, chain, output_row, pack_chain, solve
 from .effects import (active_muscle, head_pitch, helmet_mass, neck_pitch, seat_coupling,
                       slip_hardening, slip_joint, slip_quadratic_damping)
+from .effects.active_muscle import activation, law as muscle_law
 from .effects.pitch_joint import atb_torque
+from .effects.seat_coupling import rate as seat_rate, rest as seat_rest, torso_z as seat_torso_z
+from .effects.slip_hardening import law as hardening_law
+from .effects.slip_joint import law as slip_law
+from .effects.slip_quadratic_damping import law as damping_law
 from .equilibrium import full_coordinates, static_equilibrium, tolerance
 
 # The library effects this kernel implements, by identity (a plugin reusing a name is not one)
 KNOWN = {m.EFFECT.name: m.EFFECT for m in (
     slip_joint, slip_hardening, slip_quadratic_damping, neck_pitch, head_pitch, active_muscle,
     seat_coupling, helmet_mass)}
+# the modules whose functions are compiled in: their sources key the on-disk cache
+COMPILED_MODULES = (chain_module, slip_joint, slip_hardening, slip_quadratic_damping,
+                    active_muscle, seat_coupling)
 
-# Layout of the flat parameter vector
-(MN, IN_, MH, IH, UX, UZ, WX, WZ, VX, VZ, IX, IZ,   # segments (helmet mass folded in)
- FREE0, FREE1, FREE2,                             # 1.0 = coordinate free
- K1, C1, K2, C2, MUSCLE, T_DELAY, TAU, K_M, C_M) = range(24)    # slip laws, muscle
+# Layout of the flat parameter vector after the chain's block (chain.MN .. chain.FREE2)
+(K1, C1, K2, C2, MUSCLE, T_DELAY, TAU, K_M, C_M) = range(15, 24)   # slip laws, muscle
 P1, P2 = 24, 33                 # pitch blocks at C7-T1, OC: S1..S5 V1..V3 θ0
 FILT, OMEGA, ZETA, THRESHOLD, H_MAX = 42, 43, 44, 45, 46   # P[H_MAX]: spec.max_step (s)
 N_PARAMS = 47
-N_STATE = 8                     # q0 q1 q2 q̇0 q̇1 q̇2 u u̇ (locked coordinates stay at 0)
-N_OUT = 23                      # = len(OUTPUT_FIELDS)
+N_STATE = 9                     # q0 q1 q2 q̇0 q̇1 q̇2 u u̇ β (locked coordinates stay at 0)
+N_OUT = 24                      # = len(OUTPUT_FIELDS)
 PITCH_KEYS = ("S1", "S2", "S3", "S4", "S5", "V1", "V2", "V3")
 
 _RUN = None                     # the compiled kernel, built on first use
@@ -61,13 +71,8 @@ def supports(model) -> bool:
 def pack(model) -> np.ndarray:
     """The flat parameter vector of a library model."""
     P = np.zeros(N_PARAMS)
-    seg, eff = model.segments, model.spec.effects
-    P[MN], P[IN_], P[MH], P[IH] = seg.neck_mass, seg.neck_inertia, seg.head_mass, \
-        seg.head_inertia
-    P[UX:UZ + 1], P[WX:WZ + 1] = seg.c7t1_to_neck_cg, seg.c7t1_to_oc
-    P[VX:VZ + 1], P[IX:IZ + 1] = seg.oc_to_head_cg, seg.oc_to_head_imu
-    for i in model.free:
-        P[FREE0 + i] = 1.0
+    eff = model.spec.effects
+    P[:FREE2 + 1] = pack_chain(model.segments, model.free)
     g = lambda name, key: eff.get(name, {}).get(key, 0.0)   # noqa: E731 - absent: 0
     P[K1], P[C1] = g("slip_joint", "k1"), g("slip_joint", "c1")
     P[K2], P[C2] = g("slip_hardening", "k2"), g("slip_quadratic_damping", "c2")
@@ -99,16 +104,18 @@ def equilibrium(model, t, fx, fz):
     return tuple(q.tolist()) if ok else None
 
 
-def run(model, t, f, x0, t_on):
-    """Integrate from the initial state ``x0`` (8 values, see N_STATE) at sample 0.
+def run(model, t, f, x0, t_on, w=None):
+    """Integrate from the initial state ``x0`` (N_STATE values) at sample 0; ``w`` the drive's
+    pitch rate (rad/s, None: 0).
 
-    Returns (rows N×23 in OUTPUT_FIELDS order, t_on or None). Raises ValueError where the
+    Returns (rows N×N_OUT in OUTPUT_FIELDS order, t_on or None). Raises ValueError where the
     Python path would (stamps not increasing)."""
     kern = _kernel()[0]
     t = np.ascontiguousarray(t, float)
     f = np.ascontiguousarray(f, float)
+    w = np.zeros(len(t)) if w is None else np.ascontiguousarray(w, float)
     out = np.empty((len(t), N_OUT))
-    status, t_on = kern(t, f, np.asarray(x0, float), np.nan if t_on is None else t_on,
+    status, t_on = kern(t, f, w, np.asarray(x0, float), np.nan if t_on is None else t_on,
                         pack(model), out)
     if status > 0:
         raise ValueError(f"drive stamps must increase (got {t[status]!r} after "
@@ -117,14 +124,15 @@ def run(model, t, f, x0, t_on):
 
 
 def initial_state(model, t, fx, fy, fz):
-    """(the 8-value state at static equilibrium under the first drive sample, t_on or None):
-    the kernel's Newton solve, else equilibrium.static_equilibrium (hybr, relaxation)."""
+    """(the N_STATE-value state at static equilibrium under the first drive sample, t_on or
+    None): the kernel's Newton solve, else equilibrium.static_equilibrium (hybr,
+    relaxation)."""
     filt = tuple(model.drive_filter.init(fx, fz)) if model.drive_filter else (0.0, 0.0)
     q = equilibrium(model, t, fx, fz)
     if q is None:                       # no stable Newton root: hybr, else the relaxation
         q = full_coordinates(model, static_equilibrium(model, t, fx, fz))
     t_on = t if math.sqrt(fx * fx + fy * fy + fz * fz) > model.spec.onset_threshold else None
-    return tuple(q) + (0.0, 0.0, 0.0) + filt, t_on
+    return tuple(q) + (0.0, 0.0, 0.0) + filt + (0.0,), t_on
 
 
 class Stepper:
@@ -140,22 +148,22 @@ class Stepper:
     def reset(self):
         self.x, self.t_on, self._last = None, None, None
 
-    def body_step(self, t, fx, fy, fz) -> tuple:
+    def body_step(self, t, fx, fy, fz, wy=0.0) -> tuple:
         if self.x is None:
             x0, self.t_on = initial_state(self.model, t, fx, fy, fz)
             self.x, self.u0 = np.array(x0), x0[6]
-            _kernel()[0](np.array([t]), np.array([[fx, fy, fz]]), self.x,     # row 0 only
+            _kernel()[0](np.array([t]), np.array([[fx, fy, fz]]), np.array([wy]), self.x,
                          np.nan if self.t_on is None else self.t_on, self.P,
-                         self.row.reshape(1, -1))
+                         self.row.reshape(1, -1))                       # row 0 only
         else:
-            t0, fx0, fz0, m0 = self._last
+            t0, fx0, fz0, w0, m0 = self._last
             if not t - t0 > 0.0:
                 raise ValueError(f"drive stamps must increase (got {t!r} after {t0!r})")
-            t_on = self._step(self.P, self.x, t0, fx0, fz0, m0, t, fx, fy, fz,
+            t_on = self._step(self.P, self.x, t0, fx0, fz0, w0, m0, t, fx, fy, fz, wy,
                               np.nan if self.t_on is None else self.t_on, self.u0,
                               self.work, self.row)
             self.t_on = None if math.isnan(t_on) else t_on
-        self._last = (t, fx, fz, math.sqrt(fx * fx + fy * fy + fz * fz))
+        self._last = (t, fx, fz, wy, math.sqrt(fx * fx + fy * fy + fz * fz))
         return tuple(self.row.tolist())
 
 
@@ -174,20 +182,24 @@ def _kernel():
 
 def _dependency_stamp() -> str:
     """Hash of the sources compiled into the kernel from other modules: numba's cache checks
-    only this file's time stamp, so a changed pitch law must invalidate it here."""
+    only this file's time stamp, so a changed law or chain must invalidate it here."""
     import hashlib
     import inspect
     from .effects import pitch_joint
-    return hashlib.sha256(inspect.getsource(pitch_joint).encode()).hexdigest()
+    text = "".join(inspect.getsource(m) for m in (pitch_joint, *COMPILED_MODULES))
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def _compile(numba):
     from pathlib import Path
 
     from numba.extending import register_jitable
-    # helpers compile into the kernel's one library (one cache entry to load), resolved as
-    # module globals, so they are replaced here before the kernel is compiled
+    # helpers compile into the kernel's one library (one cache entry to load): registered
+    # as jitable (register_jitable returns the function itself, so the Python path calls
+    # the very same objects), the chain's functions among them
     import inspect
+    for name in CHAIN_FUNCTIONS:
+        register_jitable(getattr(chain_module, name))
     for name, fn in _PY.items():
         if name not in ("simulate_kernel", "equilibrium_kernel"):
             globals()[name] = register_jitable(fn)      # step_kernel too: simulate's body
@@ -200,7 +212,7 @@ def _compile(numba):
             fn = numba.njit(cache=True, error_model="numpy")(_PY[name])
             mark = Path(fn._cache._cache_path) / f"{name}.deps"
             if not mark.is_file() or mark.read_text() != stamp:
-                fn._cache.flush()               # compiled against another pitch law
+                fn._cache.flush()               # compiled against another law or chain
                 mark.write_text(stamp)
         except (RuntimeError, OSError, AttributeError):
             # no writable cache location (or not numba's layout): compile in memory
@@ -224,164 +236,62 @@ def pitch_theta0(P, base, th, om):
 
 
 def slip_force(P, s, v, t, t_on):
-    """slip_joint + slip_hardening + slip_quadratic_damping + active_muscle, registry order."""
+    """The slip effects' laws (their modules' ``law``), registry order; absent ones add 0."""
     Q = 0.0
-    Q += -(P[K1] * s + P[C1] * v)
-    Q += -P[K2] * s * abs(s)
-    Q += -P[C2] * v * abs(v)
-    if P[MUSCLE] > 0.0 and not math.isnan(t_on):
-        x = t - t_on - P[T_DELAY]
-        a = 0.0 if x <= 0.0 else 1.0 - math.exp(-x / P[TAU])
+    Q += slip_law(s, v, P[K1], P[C1])
+    Q += hardening_law(s, P[K2])
+    Q += damping_law(v, P[C2])
+    if P[MUSCLE] > 0.0:
+        a = activation(t, t_on, P[T_DELAY], P[TAU])
         if a != 0.0:
-            Q += -a * (P[K_M] * s + P[C_M] * v)
+            Q += muscle_law(s, v, a, P[K_M], P[C_M])
     return Q
 
 
-def chain(P, th1, th2, w1, wp, fx, fz):
-    """chain.chain_terms over the parameter vector."""
-    mN, iN, mH, iH = P[MN], P[IN_], P[MH], P[IH]
-    # cos 0 = 1, sin 0 = 0 exactly: locked angles skip the trigonometry, same numbers
-    c1, s1 = (1.0, 0.0) if th1 == 0.0 else (math.cos(th1), math.sin(th1))
-    ux, uz = P[UX] * c1 + P[UZ] * s1, -P[UX] * s1 + P[UZ] * c1
-    wx, wz = P[WX] * c1 + P[WZ] * s1, -P[WX] * s1 + P[WZ] * c1
-    ph = th1 + th2
-    cp, sp = (1.0, 0.0) if ph == 0.0 else (math.cos(ph), math.sin(ph))
-    vx, vz = P[VX] * cp + P[VZ] * sp, -P[VX] * sp + P[VZ] * cp
-    ax, az = wx + vx, wz + vz
-    M00 = mN + mH
-    M01 = mN * ux + mH * ax
-    M02 = mH * vx
-    M11 = mN * (ux * ux + uz * uz) + mH * (ax * ax + az * az) + iN + iH
-    M12 = mH * (ax * vx + az * vz) + iH
-    M22 = mH * (vx * vx + vz * vz) + iH
-    c = wx * vz - wz * vx
-    w1s, wps = w1 * w1, wp * wp
-    h0 = mN * uz * w1s + mH * (wz * w1s + vz * wps)
-    h1 = -mH * c * (w1s - wps)
-    h2 = -mH * c * w1s
-    g0 = (mN + mH) * fz
-    g1 = -mN * (uz * fx - ux * fz) - mH * (az * fx - ax * fz)
-    g2 = -mH * (vz * fx - vx * fz)
-    return M00, M01, M02, M11, M12, M22, h0, h1, h2, g0, g1, g2, wx, wz, vx, vz
-
-
-def solve(P, M00, M01, M02, M11, M12, M22, b0, b1, b2):
-    """chain.solve_free: the free block of M·a = b; locked coordinates get 0."""
-    f0, f1, f2 = P[FREE0] > 0.0, P[FREE1] > 0.0, P[FREE2] > 0.0
-    n = int(f0) + int(f1) + int(f2)
-    if n == 0:
-        return 0.0, 0.0, 0.0
-    if n == 1:
-        if f0:
-            return b0 / M00, 0.0, 0.0
-        if f1:
-            return 0.0, b1 / M11, 0.0
-        return 0.0, 0.0, b2 / M22
-    if n == 2:
-        if f0 and f1:
-            a, d, bb, bi, bj = M00, M11, M01, b0, b1
-        elif f0:
-            a, d, bb, bi, bj = M00, M22, M02, b0, b2
-        else:
-            a, d, bb, bi, bj = M11, M22, M12, b1, b2
-        det = a * d - bb * bb
-        xi = (d * bi - bb * bj) / det
-        xj = (a * bj - bb * bi) / det
-        if f0 and f1:
-            return xi, xj, 0.0
-        if f0:
-            return xi, 0.0, xj
-        return 0.0, xi, xj
-    c00 = M11 * M22 - M12 * M12
-    c01 = M02 * M12 - M01 * M22
-    c02 = M01 * M12 - M02 * M11
-    c11 = M00 * M22 - M02 * M02
-    c12 = M01 * M02 - M00 * M12
-    c22 = M00 * M11 - M01 * M01
-    det = M00 * c00 + M01 * c01 + M02 * c02
-    return ((c00 * b0 + c01 * b1 + c02 * b2) / det,
-            (c01 * b0 + c11 * b1 + c12 * b2) / det,
-            (c02 * b0 + c12 * b1 + c22 * b2) / det)
+def joint(P, q0, q1, q2, v0, v1, v2, t, t_on):
+    """Q_joint of the library's laws on the free coordinates."""
+    Q0 = slip_force(P, q0, v0, t, t_on) if P[FREE0] > 0.0 else 0.0
+    Q1 = pitch(P, P1, q1, v1) if P[FREE1] > 0.0 else 0.0
+    Q2 = pitch(P, P2, q2, v2) if P[FREE2] > 0.0 else 0.0
+    return Q0, Q1, Q2
 
 
 def torso(P, x, fx, fz):
     """seat_coupling's torso specific force (f_T = f_drive without it)."""
     if P[FILT] > 0.0:
-        w = P[OMEGA]
-        return fx, w * w * x[6] + 2.0 * P[ZETA] * w * x[7]
+        return fx, seat_torso_z(x[6], x[7], P[OMEGA], P[ZETA])
     return fx, fz
 
 
-def accel(P, x, t, fx, fz, t_on):
-    """Generalised accelerations, joint forces and chain terms at one state."""
-    q0, q1, q2, v0, v1, v2 = x[0], x[1], x[2], x[3], x[4], x[5]
+def rate(P, x, t, fx, fz, om, omd, t_on, dx):
+    """d state/dt (N_STATE layout) under the drive (f, Ω, Ω̇) at time t."""
     fTx, fTz = torso(P, x, fx, fz)
-    (M00, M01, M02, M11, M12, M22, h0, h1, h2, g0, g1, g2, wx, wz, vx,
-     vz) = chain(P, q1, q2, v1, v1 + v2, fTx, fTz)
-    Q0 = slip_force(P, q0, v0, t, t_on) if P[FREE0] > 0.0 else 0.0
-    Q1 = pitch(P, P1, q1, v1) if P[FREE1] > 0.0 else 0.0
-    Q2 = pitch(P, P2, q2, v2) if P[FREE2] > 0.0 else 0.0
-    a0, a1, a2 = solve(P, M00, M01, M02, M11, M12, M22, g0 + Q0 - h0, g1 + Q1 - h1,
-                       g2 + Q2 - h2)
-    return (a0, a1, a2, fTx, fTz, M00, M01, M02, M11, M12, M22, h0, h1, h2, g0, g1, g2,
-            wx, wz, vx, vz)
-
-
-def rate(P, x, t, fx, fz, t_on, dx):
-    r = accel(P, x, t, fx, fz, t_on)
+    Q0, Q1, Q2 = joint(P, x[0], x[1], x[2], x[3], x[4], x[5], t, t_on)
+    r = accelerations(P, x[0], x[1], x[2], x[3], x[4], x[5], fTx, fTz, om, omd, Q0, Q1, Q2)
     dx[0], dx[1], dx[2] = x[3], x[4], x[5]
     dx[3], dx[4], dx[5] = r[0], r[1], r[2]
     if P[FILT] > 0.0:
-        w = P[OMEGA]
-        w2, c = w * w, 2.0 * P[ZETA] * w
-        dx[6], dx[7] = x[7], fz - c * x[7] - w2 * x[6]
+        dx[6], dx[7] = seat_rate(x[6], x[7], fz, P[OMEGA], P[ZETA])
     else:
         dx[6], dx[7] = 0.0, 0.0
+    dx[8] = om
 
 
-def output_row(P, t, x, fx, fz, t_on, u0, row):
-    """Simulator's output row (OUTPUT_FIELDS order)."""
-    q0, q1, q2, v0, v1, v2 = x[0], x[1], x[2], x[3], x[4], x[5]
-    (a0, a1, a2, fTx, fTz, M00, M01, M02, M11, M12, M22, h0, h1, h2, g0, g1, g2,
-     wx, wz, vx, vz) = accel(P, x, t, fx, fz, t_on)
-    wp = v1 + v2
-    j0 = M00 * a0 + M01 * a1 + M02 * a2 + h0 - g0
-    j1 = M01 * a0 + M11 * a1 + M12 * a2 + h1 - g1
-    j2 = M02 * a0 + M12 * a1 + M22 * a2 + h2 - g2
-    phi, phi_dd = q1 + q2, a1 + a2
-    w1s, wps = v1 * v1, wp * wp
-    c, s = (1.0, 0.0) if phi == 0.0 else (math.cos(phi), math.sin(phi))
-    ix, iz = P[IX] * c + P[IZ] * s, -P[IX] * s + P[IZ] * c
-    ax = wz * a1 + iz * phi_dd - wx * w1s - ix * wps
-    az = -a0 - wx * a1 - ix * phi_dd - wz * w1s - iz * wps
-    cx = wz * a1 + vz * phi_dd - wx * w1s - vx * wps
-    cz = -a0 - wx * a1 - vx * phi_dd - wz * w1s - vz * wps
-    mH = P[MH]
-    Fx, Fz = mH * (fTx + cx), mH * (fTz + cz)
-    M_nh = P[IH] * phi_dd + (vz * Fx - vx * Fz)
-    hx, hz = fTx + ax, fTz + az
-    nx, nz = -Fx, -Fz
-    act = 0.0
-    if P[MUSCLE] > 0.0 and not math.isnan(t_on):
-        e = t - t_on - P[T_DELAY]
-        act = 0.0 if e <= 0.0 else 1.0 - math.exp(-e / P[TAU])
-    row[0], row[1], row[2], row[3] = t, q0, v0, -j0
-    row[4], row[5], row[6], row[7], row[8], row[9] = q1, v1, j1, q2, v2, j2
-    row[10], row[11] = phi, wp
-    row[12], row[13] = hx * c - hz * s, hx * s + hz * c
-    row[14], row[15] = nx * c - nz * s, nx * s + nz * c
-    row[16], row[17], row[18] = -M_nh, fTx, fTz
-    row[19] = wx + ix - P[WX] - P[IX]
-    row[20] = -q0 + wz + iz - P[WZ] - P[IZ]
-    row[21] = u0 - x[6] if P[FILT] > 0.0 else 0.0
-    row[22] = act
+def outputs(P, t, x, fx, fz, om, omd, t_on, u0, row):
+    """Simulator's output row (OUTPUT_FIELDS order): chain.output_row at this state."""
+    fTx, fTz = torso(P, x, fx, fz)
+    Q0, Q1, Q2 = joint(P, x[0], x[1], x[2], x[3], x[4], x[5], t, t_on)
+    act = activation(t, t_on, P[T_DELAY], P[TAU]) if P[MUSCLE] > 0.0 else 0.0
+    output_row(P, t, x[0], x[1], x[2], x[3], x[4], x[5], fTx, fTz, om, omd, x[8], Q0, Q1,
+               Q2, u0 - x[6] if P[FILT] > 0.0 else 0.0, act, row)
 
 
-def step_kernel(P, x, t0, fx0, fz0, m_prev, t1, fx1, fy1, fz1, t_on, u0, work, row):
+def step_kernel(P, x, t0, fx0, fz0, om0, m_prev, t1, fx1, fy1, fz1, om1, t_on, u0, work,
+                row):
     """One drive sample, as Simulator.body_step: the onset (interpolated where |f| crosses
-    the threshold between samples), RK4 substeps from t0 to t1 on the drive interpolated
-    linearly (``x`` advanced in place; ``work``: 5×N_STATE scratch), the output row into
-    ``row``. Returns t_on (NaN before the onset). The caller checks t1 > t0."""
+    the threshold between samples), RK4 substeps from t0 to t1 on the drive (f and Ω)
+    interpolated linearly (``x`` advanced in place; ``work``: 5×N_STATE scratch), the output
+    row into ``row``. Returns t_on (NaN before the onset). The caller checks t1 > t0."""
     dt = t1 - t0
     mag = math.sqrt(fx1 * fx1 + fy1 * fy1 + fz1 * fz1)
     if math.isnan(t_on) and mag > P[THRESHOLD]:
@@ -389,41 +299,41 @@ def step_kernel(P, x, t0, fx0, fz0, m_prev, t1, fx1, fy1, fz1, t_on, u0, work, r
     k1, k2, k3, k4, xt = work[0], work[1], work[2], work[3], work[4]
     n = max(1, math.ceil(dt / P[H_MAX] - 1e-9))
     h = dt / n
-    gx, gz = (fx1 - fx0) / dt, (fz1 - fz0) / dt
+    gx, gz, omd = (fx1 - fx0) / dt, (fz1 - fz0) / dt, (om1 - om0) / dt
     for k in range(n):
         ta = k * h
         tm, tb = ta + 0.5 * h, ta + h
-        rate(P, x, t0 + ta, fx0 + gx * ta, fz0 + gz * ta, t_on, k1)
+        rate(P, x, t0 + ta, fx0 + gx * ta, fz0 + gz * ta, om0 + omd * ta, omd, t_on, k1)
         for j in range(N_STATE):
             xt[j] = x[j] + 0.5 * h * k1[j]
-        rate(P, xt, t0 + tm, fx0 + gx * tm, fz0 + gz * tm, t_on, k2)
+        rate(P, xt, t0 + tm, fx0 + gx * tm, fz0 + gz * tm, om0 + omd * tm, omd, t_on, k2)
         for j in range(N_STATE):
             xt[j] = x[j] + 0.5 * h * k2[j]
-        rate(P, xt, t0 + tm, fx0 + gx * tm, fz0 + gz * tm, t_on, k3)
+        rate(P, xt, t0 + tm, fx0 + gx * tm, fz0 + gz * tm, om0 + omd * tm, omd, t_on, k3)
         for j in range(N_STATE):
             xt[j] = x[j] + h * k3[j]
-        rate(P, xt, t0 + tb, fx0 + gx * tb, fz0 + gz * tb, t_on, k4)
+        rate(P, xt, t0 + tb, fx0 + gx * tb, fz0 + gz * tb, om0 + omd * tb, omd, t_on, k4)
         h6 = h / 6.0
         for j in range(N_STATE):
             x[j] = x[j] + h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-    output_row(P, t1, x, fx1, fz1, t_on, u0, row)
+    outputs(P, t1, x, fx1, fz1, om1, omd, t_on, u0, row)
     return t_on
 
 
-def simulate_kernel(t, f, x0, t_on, P, out):
-    """Simulator.step over every sample (step_kernel per sample). Returns (0 or the index
-    of a non-increasing stamp, t_on or NaN). A non-finite state fills the remaining rows
-    with NaN (the fits score them as rejected)."""
+def simulate_kernel(t, f, w, x0, t_on, P, out):
+    """Simulator.step over every sample (step_kernel per sample; ``w`` the drive's pitch
+    rate, rad/s). Returns (0 or the index of a non-increasing stamp, t_on or NaN). A
+    non-finite state fills the remaining rows with NaN (the fits score them as rejected)."""
     x = x0.copy()
     u0 = x0[6]
     work = np.empty((5, N_STATE))
-    output_row(P, t[0], x, f[0, 0], f[0, 2], t_on, u0, out[0])
+    outputs(P, t[0], x, f[0, 0], f[0, 2], w[0], 0.0, t_on, u0, out[0])
     m_prev = math.sqrt(f[0, 0] ** 2 + f[0, 1] ** 2 + f[0, 2] ** 2)
     for i in range(1, len(t)):
         if not t[i] - t[i - 1] > 0.0:
             return i, t_on
-        t_on = step_kernel(P, x, t[i - 1], f[i - 1, 0], f[i - 1, 2], m_prev, t[i], f[i, 0],
-                           f[i, 1], f[i, 2], t_on, u0, work, out[i])
+        t_on = step_kernel(P, x, t[i - 1], f[i - 1, 0], f[i - 1, 2], w[i - 1], m_prev, t[i],
+                           f[i, 0], f[i, 1], f[i, 2], w[i], t_on, u0, work, out[i])
         m_prev = math.sqrt(f[i, 0] ** 2 + f[i, 1] ** 2 + f[i, 2] ** 2)
         finite = True
         for j in range(N_STATE):
@@ -439,14 +349,10 @@ def static_residual(P, q0, q1, q2, fx, fz, t):
     """Generalised force at rest (q̇ = 0) under the drive (fx, fz): g + Q_joint, as
     equilibrium.static_equilibrium's residual (no onset yet)."""
     fTx, fTz = fx, fz
-    if P[FILT] > 0.0:                       # the filter at rest: seat_coupling's init
-        w = P[OMEGA]
-        w2 = w * w
-        fTx, fTz = fx, w2 * (fz / w2) + 2.0 * P[ZETA] * w * 0.0
+    if P[FILT] > 0.0:                       # the filter at rest: seat_coupling's rest state
+        fTz = seat_torso_z(seat_rest(fz, P[OMEGA]), 0.0, P[OMEGA], P[ZETA])
     r = chain(P, q1, q2, 0.0, 0.0, fTx, fTz)
-    Q0 = slip_force(P, q0, 0.0, t, np.nan) if P[FREE0] > 0.0 else 0.0
-    Q1 = pitch(P, P1, q1, 0.0) if P[FREE1] > 0.0 else 0.0
-    Q2 = pitch(P, P2, q2, 0.0) if P[FREE2] > 0.0 else 0.0
+    Q0, Q1, Q2 = joint(P, q0, q1, q2, 0.0, 0.0, 0.0, t, np.nan)
     return r[9] + Q0, r[10] + Q1, r[11] + Q2
 
 
@@ -504,10 +410,13 @@ def equilibrium_kernel(P, fx, fz, t, tol, q):
     return False
 
 
+CHAIN_FUNCTIONS = ("chain", "frame_acceleration", "frame_forces", "solve", "accelerations",
+                   "output_row")
 _PY = {name: globals()[name] for name in (
-    "atb_torque", "pitch", "pitch_theta0", "slip_force", "chain", "solve", "torso", "accel",
-    "rate", "output_row", "static_residual", "equilibrium_kernel", "step_kernel",
-    "simulate_kernel")}
+    "atb_torque", "pitch", "pitch_theta0", "slip_law", "hardening_law", "damping_law",
+    "muscle_law", "activation", "seat_rate", "seat_rest", "seat_torso_z", "slip_force",
+    "joint", "torso", "rate", "outputs", "static_residual", "equilibrium_kernel",
+    "step_kernel", "simulate_kernel")}
 
 
 def warm() -> bool:

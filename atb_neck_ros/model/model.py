@@ -61,6 +61,26 @@ class Model:
     measurements: tuple = ()      # sensor-side effects (docs/design.md §8.2), applied after the body
 
 
+def joint_forces(terms):
+    """``joint(q0, q1, q2, v0, v1, v2, t, t_on) -> (Q0, Q1, Q2)``: Q_joint of a built model's
+    force terms (``Model.terms``: per coordinate, a tuple of ``term(x, x_rate, t, t_on)``),
+    summed in registry order as the compiled kernel sums the library's laws."""
+    t_s, t_1, t_2 = terms
+
+    def joint(q0, q1, q2, v0, v1, v2, t, t_on):
+        Q0 = 0.0
+        for f in t_s:
+            Q0 += f(q0, v0, t, t_on)
+        Q1 = 0.0
+        for f in t_1:
+            Q1 += f(q1, v1, t, t_on)
+        Q2 = 0.0
+        for f in t_2:
+            Q2 += f(q2, v2, t, t_on)
+        return Q0, Q1, Q2
+    return joint
+
+
 def out_of_bounds(key: str, v, p) -> str:
     """The one wording of a refused value (CLI and node alike): key, value, unit, range."""
     shown = f"{v:g}" if isinstance(v, (int, float)) else repr(v)

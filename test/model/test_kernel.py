@@ -1,6 +1,7 @@
-"""The compiled batch kernel (model/kernel.py) is the general Python kernel's equations: equal
-to 1e-12 over every combination of library effects, and the Python path takes over for
-anything it does not know."""
+"""The compiled kernel (model/kernel.py) compiles the Python path's own functions (the chain's
+equations, the effects' laws): the two agree to 1e-12 over every combination of library
+effects (what numba's compilation and cache must keep), and the Python path takes over for
+anything the kernel does not know."""
 
 import itertools
 from dataclasses import replace
@@ -9,6 +10,7 @@ import numpy as np
 import pytest
 
 from atb_neck_ros.model import FIELD, ModelSpec, Simulator, build, kernel, simulate
+from atb_neck_ros.model.chain import chain
 from atb_neck_ros.model.effects import REGISTRY
 from test.conftest import haversine_drive
 from test.model.test_plugins import GOOD as BITE_BAR     # a bite bar on the slip
@@ -54,11 +56,15 @@ def _compiled(model, t, f):
     state with the compiled Newton solve, equal to it within hybr's tolerance: tested below)."""
     sim = Simulator(model, stepping="python")
     fx, fy, fz = f[0]
-    x = sim._equilibrium(t[0], fx, fz)
-    filt = tuple(x[2 * len(model.free):]) if model.drive_filter else (0.0, 0.0)
     t_on = t[0] if np.linalg.norm(f[0]) > model.spec.onset_threshold else None
-    out, t_on = kernel.run(model, t, f, sim._expand(x) + filt, t_on)
+    out, t_on = kernel.run(model, t, f, kernel_state(model, sim._equilibrium(t[0], fx, fz)),
+                           t_on)
     return out, t_on
+
+
+def kernel_state(model, x):
+    """The Python step's state (q, q̇, filter states, β) in the kernel's layout."""
+    return tuple(x[:6]) + (tuple(x[6:-1]) if model.drive_filter else (0.0, 0.0)) + (x[-1],)
 
 
 def test_every_library_combination_is_covered():
@@ -92,11 +98,10 @@ def test_compiled_equilibrium_is_the_static_root(f0):
         q = kernel.equilibrium(model, 0.0, *f0)
         assert q is not None, combo
         sim = Simulator(model, stepping="python")
-        ref = sim._expand(sim._equilibrium(0.0, *f0))[:3]
-        assert np.allclose(q, ref, rtol=1e-7, atol=1e-12), combo
-        xf = tuple(model.drive_filter.init(*f0)) if model.drive_filter else ()
-        fT = sim._torso((0.0,) * (2 * len(model.free)) + xf, *f0)
-        g = sim._terms(q[1], q[2], 0.0, 0.0, *fT)[2]
+        x = sim._equilibrium(0.0, *f0)
+        assert np.allclose(q, x[:3], rtol=1e-7, atol=1e-12), combo
+        fT = sim._torso(x, *f0)
+        g = chain(sim._P, q[1], q[2], 0.0, 0.0, *fT)[9:12]
         Q = sim._joint(*q, 0.0, 0.0, 0.0, 0.0, None)
         assert max([abs(g[i] + Q[i]) for i in model.free], default=0.0) < 1e-9 * (1 + sum(f0))
 
@@ -251,24 +256,3 @@ def test_compiled_streaming_step_equals_the_python_streaming_step():
         got, want = np.array(got), np.array(want)
         scale = np.maximum(np.abs(want).max(axis=0), 1e-300)
         assert np.all(np.abs(got - want) <= 1e-12 * scale), combo
-
-
-def test_python_shape_kernels_equal_the_general_equations_for_every_combination():
-    """The Python step's shape kernels (slip only; slip and/or head pitch with the neck pitch
-    locked) are the general equations written out: equal to 1e-12 on every combination of
-    library effects that takes one (the others step the general equations themselves)."""
-    t, f = haversine_drive(seated_until=0.05, x_frac=0.3, t_end=0.25)
-    f[:, 1] = 0.05 * f[:, 2]
-    shaped = 0
-    for combo in COMBOS:
-        model = build(ModelSpec({n: VALUES[n] for n in combo}))
-        python, general = Simulator(model, "python"), Simulator(model, "general")
-        if python._rate.__name__ == "rate":
-            continue
-        shaped += 1
-        got = np.array([python.step(tk, *fk) for tk, fk in zip(t.tolist(), f.tolist())])
-        want = np.array([general.step(tk, *fk) for tk, fk in zip(t.tolist(), f.tolist())])
-        assert python.t_on == general.t_on, combo
-        scale = np.maximum(np.abs(want).max(axis=0), 1e-300)
-        assert np.all(np.abs(got - want) <= 1e-12 * scale), combo
-    assert shaped >= 40

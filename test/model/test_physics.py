@@ -169,28 +169,6 @@ def test_plausibility_haversine_chest_pulse():
     assert 0.075 <= t[k] - 0.1 <= 0.090
 
 
-HEAD = {"head_pitch": dict(S1=40.0, S2=1854.54, S3=0.0, S4=0.7, S5=0.3, V1=2.0, V2=0.5, V3=0.1)}
-SEAT = {"seat_coupling": {"omega": 60.0, "zeta": 0.3}}
-MUSCLE = {"active_muscle": {"t_delay": 0.02, "tau": 0.02, "K_m": 2e4, "C_m": 300.0}}
-
-
-@pytest.mark.parametrize("extra,base", [({}, True), (SEAT, True), (HEAD, True),
-                                        ({**HEAD, **SEAT, **MUSCLE}, True), (HEAD, False),
-                                        ({**HEAD, **SEAT}, False)])
-def test_special_kernels_equal_general_kernel(extra, base):
-    eff = dict(extra)
-    if base:
-        eff.update({"slip_joint": {"k1": 8756.34, "c1": 262.690},
-                    "slip_hardening": {"k2": 689476.0}})
-    model = build(ModelSpec(eff))
-    t, f = haversine_drive(seated_until=0.05, x_frac=0.2)
-    fast, general = Simulator(model, "python"), Simulator(model, "general")
-    assert fast._rate is not general._rate
-    for tk, fk in zip(t, f):
-        a, b = fast.step(tk, *fk), general.step(tk, *fk)
-    assert np.allclose(a, b, rtol=1e-12, atol=1e-12)
-
-
 def test_upper_neck_load_newton_and_signs():
     """Head pitch locked: neck axial force = −m_head·f_head,z; seated at rest: compression and
     flexion (head CG forward of the OC)."""

@@ -13,6 +13,7 @@ from atb_neck_ros.errors import UserError
 from atb_neck_ros.model import G, ModelSpec, Simulator, build, kernel, simulate
 from atb_neck_ros.model import segments as segmod
 from atb_neck_ros.model.segments import L7, Segments
+from test.model.test_kernel import kernel_state
 from test.conftest import haversine_drive
 
 OTHER = Segments(neck_mass=1.3, neck_inertia=0.0025, head_mass=4.6, head_inertia=0.028,
@@ -89,7 +90,7 @@ def test_compiled_and_python_paths_take_the_segments_from_the_config():
     # from the same initial state the two kernels agree to 1e-12 (test_kernel's standard)
     sim = Simulator(model, stepping="python")
     x = sim._equilibrium(t[0], f[0, 0], f[0, 2])
-    out, _ = kernel.run(model, t, f, sim._expand(x) + (0.0, 0.0), None)
+    out, _ = kernel.run(model, t, f, kernel_state(model, x), None)
     gen = Simulator(model, stepping="general")
     want = np.array([gen.step(tk, *fk) for tk, fk in zip(t.tolist(), f.tolist())])
     assert np.all(np.abs(out - want) <= 1e-12 * scale)

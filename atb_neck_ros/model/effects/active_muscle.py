@@ -11,19 +11,24 @@ from .base import SLIP, Effect, Param
 
 
 def activation(t, t_on, t_delay, tau):
-    """Muscle activation a(t) in [0, 1); 0 before onset is known."""
-    if t_on is None:
+    """Muscle activation a(t) in [0, 1); 0 before onset is known (t_on None or NaN)."""
+    if t_on is None or t_on != t_on:
         return 0.0
     x = t - t_on - t_delay
     return 0.0 if x <= 0.0 else 1.0 - math.exp(-x / tau)
+
+
+def law(s, s_rate, a, K_m, C_m):
+    """Q_s (N) at slip s (m), rate ṡ (m/s) and activation a: the one definition (compiled
+    by the kernel too)."""
+    return -a * (K_m * s + C_m * s_rate) if a != 0.0 else 0.0
 
 
 def _force(p):
     t_delay, tau, K_m, C_m = p["t_delay"], p["tau"], p["K_m"], p["C_m"]
 
     def term(s, s_rate, t, t_on):
-        a = activation(t, t_on, t_delay, tau)
-        return -a * (K_m * s + C_m * s_rate) if a else 0.0
+        return law(s, s_rate, activation(t, t_on, t_delay, tau), K_m, C_m)
 
     return SLIP, term
 

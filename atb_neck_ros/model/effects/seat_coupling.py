@@ -10,14 +10,28 @@ Evidence: L7's chest peaked at 11.26 G on a 10 G seat pulse (thesis §5.1).
 from .base import DriveFilter, Effect, Param
 
 
+def rest(fz, omega):
+    """u at rest under the drive's f_z (u̇ = 0)."""
+    return fz / (omega * omega)
+
+
+def rate(u, u_rate, fz, omega, zeta):
+    """(u̇, ü) of the filter: the one definition (the kernel compiles it)."""
+    return u_rate, fz - 2.0 * zeta * omega * u_rate - omega * omega * u
+
+
+def torso_z(u, u_rate, omega, zeta):
+    """f_T,z = ω²·u + 2ζω·u̇."""
+    return omega * omega * u + 2.0 * zeta * omega * u_rate
+
+
 def _filter(p):
     w, z = p["omega"], p["zeta"]
-    w2, c = w * w, 2.0 * z * w
     return DriveFilter(
         n_states=2,
-        init=lambda fx, fz: (fz / w2, 0.0),
-        rate=lambda x, fx, fz: (x[1], fz - c * x[1] - w2 * x[0]),
-        torso=lambda x, fx, fz: (fx, w2 * x[0] + c * x[1]),
+        init=lambda fx, fz: (rest(fz, w), 0.0),
+        rate=lambda x, fx, fz: rate(x[0], x[1], fz, w, z),
+        torso=lambda x, fx, fz: (fx, torso_z(x[0], x[1], w, z)),
     )
 
 

@@ -3,9 +3,14 @@
 from .base import SLIP, Effect, Param
 
 
+def law(s, k2):
+    """Q_s (N) at slip s (m): the one definition (the kernel compiles it)."""
+    return -k2 * s * abs(s)
+
+
 def _force(p):
     k2 = p["k2"]
-    return SLIP, lambda s, s_rate, t, t_on: -k2 * s * abs(s)
+    return SLIP, lambda s, s_rate, t, t_on: law(s, k2)
 
 
 EFFECT = Effect(

@@ -7,9 +7,14 @@ spring–damper: Q_s = −(k1·s + c1·ṡ). Absent: s locked (a ball-and-socket
 from .base import SLIP, Effect, Param
 
 
+def law(s, s_rate, k1, c1):
+    """Q_s (N) at slip s (m) and rate ṡ (m/s): the one definition (the kernel compiles it)."""
+    return -(k1 * s + c1 * s_rate)
+
+
 def _force(p):
     k1, c1 = p["k1"], p["c1"]
-    return SLIP, lambda s, s_rate, t, t_on: -(k1 * s + c1 * s_rate)
+    return SLIP, lambda s, s_rate, t, t_on: law(s, s_rate, k1, c1)
 
 
 EFFECT = Effect(

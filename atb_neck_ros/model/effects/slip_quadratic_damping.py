@@ -3,9 +3,14 @@
 from .base import SLIP, Effect, Param
 
 
+def law(s_rate, c2):
+    """Q_s (N) at slip rate ṡ (m/s): the one definition (the kernel compiles it)."""
+    return -c2 * s_rate * abs(s_rate)
+
+
 def _force(p):
     c2 = p["c2"]
-    return SLIP, lambda s, s_rate, t, t_on: -c2 * s_rate * abs(s_rate)
+    return SLIP, lambda s, s_rate, t, t_on: law(s_rate, c2)
 
 
 EFFECT = Effect(
