@@ -12,6 +12,8 @@ File shape (the node's own ``--params-file`` format; nested keys or dotted keys 
 Keys: ``drive_topic``, ``measured_topic``, ``onset_threshold`` (m/s²), ``integration.max_step``
 (s), ``max_gap`` (s, node: reset after a longer drive gap), ``injury.tolerance_set``,
 ``plugins`` (effect plugins: file paths relative to this file, or module names; docs/design.md §8.1),
+``drive_rotation`` (true: the driven segment pitches with the drive IMU's
+angular_velocity.y, docs/design.md §4; false, the default: a drive gyro's noise is ignored),
 ``injury.warn_fraction``, ``markers.rate`` (Hz, node: figures on predicted/body, 0 = none),
 ``segments.<field>`` for every field of ``model/segments.py`` (masses
 kg, inertias kg·m², vectors ``[x, z]`` m; see :func:`segment_params`), and per effect ``effects.<name>.enabled`` plus its parameters. Parameters of an enabled
@@ -25,6 +27,7 @@ import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from . import yamlfile
@@ -64,6 +67,13 @@ class Config:
     refit: tuple = ()            # "effects.<name>.<param>" the user marks as uncertain: the
                                  # diagnosis re-estimates them with every candidate
     markers_rate: float = 50.0   # Hz, node: predicted/body (model/figure.py), 0 = none
+    drive_rotation: bool = False  # the driven segment pitches with the drive's pitch rate
+
+    def pitch_rate(self, drive_series):
+        """The drive's pitch rate (rad/s) the model follows, or None when it does not rotate:
+        one rule for the node's and every offline path's drive."""
+        return np.asarray(drive_series.values["ang"][:, 1], float) if self.drive_rotation \
+            else None
 
     def with_spec(self, spec: ModelSpec) -> "Config":
         disabled = {k: v for k, v in self.disabled.items() if k not in spec.effects}
@@ -93,9 +103,13 @@ def from_params(flat: dict, source: str = "parameters") -> Config:
     scalars = {k: d for k, (d, _) in SCALARS.items()}
     strings = dict(STRINGS)
     per_effect: dict = {}
-    plugin_refs, refit = (), ()
+    plugin_refs, refit, rotation = (), (), False
     for key, v in flat.items():
-        if key == "plugins":
+        if key == "drive_rotation":
+            if not isinstance(v, bool):
+                raise UserError(f"drive_rotation: {v!r} must be true or false")
+            rotation = v
+        elif key == "plugins":
             plugin_refs = plugin_list(v)
         elif key == "refit":
             refit = refit_list(v)
@@ -142,7 +156,7 @@ def from_params(flat: dict, source: str = "parameters") -> Config:
                         f"[0, {MARKERS_MAX_RATE:g}] Hz (0: no predicted/body)")
     return Config(spec, strings["drive_topic"], strings["measured_topic"], scalars["max_gap"],
                   strings["injury.tolerance_set"], scalars["injury.warn_fraction"], disabled,
-                  source, plugin_refs, refit, scalars["markers.rate"])
+                  source, plugin_refs, refit, scalars["markers.rate"], rotation)
 
 
 def refit_list(v) -> tuple:
@@ -233,7 +247,8 @@ def to_params(cfg: Config) -> dict:
     flat = {"drive_topic": cfg.drive_topic, "measured_topic": cfg.measured_topic,
             "onset_threshold": s.onset_threshold, "integration.max_step": s.max_step,
             "max_gap": cfg.max_gap, "injury.tolerance_set": cfg.tolerance_set,
-            "injury.warn_fraction": cfg.warn_fraction, "markers.rate": cfg.markers_rate}
+            "injury.warn_fraction": cfg.warn_fraction, "markers.rate": cfg.markers_rate,
+            "drive_rotation": cfg.drive_rotation}
     flat.update(segment_params(s.segments))
     if cfg.plugins:
         flat["plugins"] = list(cfg.plugins)
@@ -264,6 +279,8 @@ def dump(cfg: Config, path, header: str = "") -> None:
         body = {"plugins": refs, **body}
     if cfg.refit:
         body["refit"] = list(cfg.refit)
+    if cfg.drive_rotation:
+        body["drive_rotation"] = True
     if s.segments != L7:
         body["segments"] = segmod.as_doc(s.segments)
     text = yaml.safe_dump({NODE_NAME: {"ros__parameters": body}}, sort_keys=False)

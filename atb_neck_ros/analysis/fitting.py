@@ -41,10 +41,11 @@ class Problem:
     drive_noise_dof: float = 0.0                   # samples behind that σ, less one
     quiet: "Problem | None" = None                 # the quiet segment, unwhitened (σ = 1)
     baseline_rss: float = float("inf")     # set by the diagnosis for the current base model
+    w: "np.ndarray | None" = None                  # drive pitch rate (rad/s), None: no rotation
 
     def residual(self, spec: ModelSpec) -> np.ndarray:
         try:
-            r = simulate(build(spec), self.t, self.f)
+            r = simulate(build(spec), self.t, self.f, pitch_rate=self.w)
         except (UserError, ValueError, ZeroDivisionError, OverflowError, FloatingPointError):
             return np.full(self.n, PENALTY)
         out = []
@@ -60,7 +61,7 @@ class Problem:
         chans = [(n, tm[::every], m[::every], s) for n, tm, m, s in self.chans]
         return Problem(self.t[::every], self.f[::every], chans, self.t_ref,
                        sum(len(c[1]) for c in chans), self.noise, self.floors,
-                       self.drive_noise)
+                       self.drive_noise, w=None if self.w is None else self.w[::every])
 
 
 def noise_floors(run, chs) -> tuple:
@@ -111,7 +112,8 @@ def _quiet_problem(run, chs, names) -> Problem:
     t_end = max(c[1][-1] for c in chans) + 0.005
     keep = run.t <= t_end
     return Problem(run.t[keep], run.drive[keep], chans, run.t_ref,
-                   sum(len(c[1]) for c in chans))
+                   sum(len(c[1]) for c in chans),
+                   w=None if run.drive_rate is None else run.drive_rate[keep])
 
 
 def make_problem(run, window=WINDOW, topic="/head/imu") -> Problem:
@@ -130,7 +132,8 @@ def make_problem(run, window=WINDOW, topic="/head/imu") -> Problem:
                         f"({window[0] * 1e3:+.0f} to {window[1] * 1e3:+.0f} ms from "
                         f"{run.ref_label}); a fit needs at least {MIN_SAMPLES}")
     return Problem(run.t[keep], run.drive[keep], chans, run.t_ref, n, noise, floors, drive,
-                   drive_dof, _quiet_problem(run, chs, list(floors)))
+                   drive_dof, _quiet_problem(run, chs, list(floors)),
+                   w=None if run.drive_rate is None else run.drive_rate[keep])
 
 
 def free_params(spec: ModelSpec, extra=()) -> list:

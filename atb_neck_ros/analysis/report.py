@@ -181,7 +181,7 @@ def _plot_signature(d):
     problem, sig = d["_problem"], d["residual_signature"]
     if not sig:
         return ""
-    res = simulate(build(d["_chain_spec"]), problem.t, problem.f)
+    res = simulate(build(d["_chain_spec"]), problem.t, problem.f, pitch_rate=problem.w)
     t_on = res.t_on if res.t_on is not None else problem.t_ref
     chans = {c[0]: c for c in problem.chans}
     imgs = []

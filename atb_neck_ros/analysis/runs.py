@@ -28,6 +28,7 @@ class Run:
     injury: dict               # arrays and scalars, see injury_of
     t_ref: float               # impact (test time zero) if known, else onset, s
     ref_label: str             # "impact" | "onset"
+    drive_rate: np.ndarray | None = None   # pitch rate the driven segment follows, rad/s
 
     @property
     def reconstruction(self) -> str | None:
@@ -70,7 +71,8 @@ def run(cfg: Config, bag_path, drive_topic: str | None = None, keep_raw=False,
         raise UserError(f"{bag_path}: drive topic {topic} is not a usable "
                               f"sensor_msgs/msg/Imu stream ({len(s)} samples)")
     model = build(spec or cfg.spec)
-    result = simulate(model, s.t, s.values["lin"])
+    w = cfg.pitch_rate(s)
+    result = simulate(model, s.t, s.values["lin"], pitch_rate=w)
     seat = bag.series.get("/seat/imu")
     seat_src = seat if seat is not None and len(seat) > 1 else s
     inj = injury_of(result, cfg.tolerance_set, s.t, seat_src.t, seat_src.values["lin"][:, 2])
@@ -81,7 +83,7 @@ def run(cfg: Config, bag_path, drive_topic: str | None = None, keep_raw=False,
         t_ref, label = t_zero, "impact"
     else:
         t_ref, label = (result.t_on if result.t_on is not None else float(s.t[0])), "onset"
-    return Run(bag, cfg, topic, s.t, s.values["lin"], result, inj, t_ref, label)
+    return Run(bag, cfg, topic, s.t, s.values["lin"], result, inj, t_ref, label, w)
 
 
 def _peak(t, y, t_ref, fn=np.argmax):

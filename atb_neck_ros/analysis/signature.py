@@ -113,7 +113,7 @@ def residual_signature(problem, spec, structured, baseline=None) -> list:
 def simulate_or_none(spec, problem):
     """The model of ``spec`` over the problem's drive, None when the model rejects it."""
     try:
-        return simulate(build(spec), problem.t, problem.f)
+        return simulate(build(spec), problem.t, problem.f, pitch_rate=problem.w)
     except (UserError, ValueError, ZeroDivisionError, OverflowError, FloatingPointError):
         return None
 

@@ -266,14 +266,16 @@ class HeadNeckNode(Node):
         d = conv.imu_from_cdr(data)
         if d is None:                            # big-endian or odd: rclpy decodes it
             return self._on_drive(deserialize_message(data, Imu))
-        self._drive(d[0], d[1], *d[2])
+        self._drive(d[0], d[1], *d[2], d[3][1])
 
     def _on_drive(self, msg: Imu):
         a = msg.linear_acceleration
-        self._drive(msg.header.stamp.sec, msg.header.stamp.nanosec, a.x, a.y, a.z)
+        self._drive(msg.header.stamp.sec, msg.header.stamp.nanosec, a.x, a.y, a.z,
+                    msg.angular_velocity.y)
 
-    def _drive(self, sec: int, nsec: int, ax: float, ay: float, az: float):
-        """One drive sample: stamp (sec, nanosec), seat specific force (m/s²)."""
+    def _drive(self, sec: int, nsec: int, ax: float, ay: float, az: float, wy: float = 0.0):
+        """One drive sample: stamp (sec, nanosec), the driven segment's specific force (m/s²)
+        and pitch rate (rad/s; followed only with ``drive_rotation``)."""
         tic = time.perf_counter()
         self.received += 1
         t, ns = sec + nsec * 1e-9, sec * 1_000_000_000 + nsec
@@ -298,7 +300,7 @@ class HeadNeckNode(Node):
             self.dropped += g.lost
             self.dt_nominal = g.dt_nominal
         try:
-            row = self.sim.step(t, ax, ay, az)
+            row = self.sim.step(t, ax, ay, az, wy if self.cfg.drive_rotation else 0.0)
         except (UserError, ValueError, ZeroDivisionError, OverflowError) as e:
             self._reject("model_step")
             self.sim.reset()
