@@ -5,6 +5,7 @@ from __future__ import annotations
 from .channels import OUT_OF_SCOPE, channels, noise_sigma
 from .filters import DEFAULT_CFC
 from .metrics import channel_metrics, failure_windows
+from . import record_frame
 from .runs import field_criteria
 
 WINDOW = (0.0, 0.30)     # s from the time reference, the span scored
@@ -35,4 +36,7 @@ def compare(run, cfc=DEFAULT_CFC, window=WINDOW) -> dict:
         out["out_of_scope"]["head_fy"] = OUT_OF_SCOPE["head_fy"]
     out["failure_windows"].sort(key=lambda w: -w["energy"])
     out.update(field_criteria(run))
+    in_record = record_frame.scores(run, run.cfg.measured_topic)
+    if in_record is not None:
+        out["record_frame"] = in_record
     return out

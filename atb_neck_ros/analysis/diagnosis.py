@@ -334,6 +334,7 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     verdict = _verdict(problem, base, ranked, rob, workers, progress, tuple(refit), alts)
     if gaps:
         _verdict_without(verdict, gaps, blind)
+    verdict["complete"], verdict["complete_reason"] = completeness_answer(verdict)
     # the effect named with confidence: σ by profile likelihood where its valley bends
     top, f_top = ranked[0]
     if verdict["confidence"] == "high" and "cov_z" in rob[top]:
@@ -422,6 +423,22 @@ def unexplained(st) -> str:
 
 
 CHANNEL_WORDS = {"head_fz": "head z", "head_fx": "head x", "head_rate": "head pitch rate"}
+
+
+def completeness_answer(verdict) -> tuple:
+    """The verdict's second question, apart from the first (which effect is next, how sure):
+    is anything left? (complete, reason): true when the residual after the chain the verdict
+    reached is consistent with the noise floor on every channel (`completeness.consistent`)."""
+    comp = verdict.get("completeness", {})
+    chain = " + ".join(comp.get("chain") or []) or "nothing added"
+    st = comp.get("by_channel") or {}
+    if comp.get("consistent"):
+        return True, (f"after {chain} the residual is consistent with the noise floor on "
+                      f"every channel")
+    left = [f"{k} {v['rms_over_noise']:.3g}× floor" for k, v in st.items()
+            if not v.get("consistent", True)]
+    return False, (f"after {chain} the residual is not the noise: {', '.join(left)}" if left
+                   else f"after {chain} the residual is not the noise")
 
 
 def verdict_words(v) -> str:

@@ -133,7 +133,20 @@ def cmd_compare(a) -> int:
     print("failure windows (residual above 3× the pre-impact noise floor), by residual energy:")
     for w in c["failure_windows"][:8]:
         print(f"  {w['channel']:10s} {w['t_start']:7.1f} .. {w['t_end']:7.1f} ms")
+    _print_record_frame(c.get("record_frame"))
     return 0
+
+
+def _print_record_frame(rf) -> None:
+    """The record-frame block of compare (analysis.record_frame), when the record has one."""
+    if rf is None:
+        return
+    lo, hi = rf["window_ms"]
+    print(f"in the record's frames ({lo:.0f}–{hi:.0f} ms from {rf['time_zero']}, filter "
+          f"{rf['filter']}; head acceleration along the sled axes, gravity removed):")
+    rows = [(name, m["unit"], f"{m['iso18571']['overall']:.3f}", m["iso18571"]["rating"])
+            for name, m in rf["channels"].items()]
+    print("\n".join(fmt.table(rows, ("channel", "unit", "ISO R", "rating"), indent="  ")))
 
 
 def cmd_diagnose(a) -> int:

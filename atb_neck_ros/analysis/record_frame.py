@@ -1,0 +1,76 @@
+"""Scores in the record's own frames: what a volunteer record measures and the literature rates.
+
+A record of a person (an NBDL sled test, docs/import.md) gives the head's linear acceleration
+along sled-fixed axes with gravity removed, its angular acceleration and its rotation from the
+initial posture. The package's sensor-frame channels (specific force in the head frame) are not
+what those papers rate, so for a record whose head IMU carries its orientation these four are
+scored too, by ISO/TS 18571 (``iso18571``), model against measurement:
+
+* ``head_ax_sled``, ``head_az_sled`` (G): R(ψ)·f_head − (0, 1 G), ψ the head's pitch in the
+  seat (sled) frame — the measured ψ for the measured head, the model's for the prediction;
+* ``head_alpha`` (rad/s²): d/dt of the head's pitch rate;
+* ``head_rotation`` (deg): ψ − ψ(first sample), the rotation from the initial posture.
+
+The window is ``WINDOW`` from the record's first sample (its time zero: the NBDL files start
+at the test's zero, the head response at ≈ 55–70 ms), not from the onset. No filter is
+applied: the rating compares the curves as recorded (the source's own processing), drive
+artefacts included (docs/import.md says what they are).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model.segments import G
+from .iso18571 import iso18571
+
+WINDOW = (0.050, 0.250)          # s from the record's first sample
+RATE = 1e4                       # Hz, ISO/TS 18571's sampling
+CHANNELS = {"head_ax_sled": "G", "head_az_sled": "G", "head_alpha": "rad/s²",
+            "head_rotation": "deg"}
+
+
+def head_pitch_of(quat) -> np.ndarray:
+    """Pitch about y (rad) of quaternions (x, y, z, w) that rotate about y only."""
+    q = np.asarray(quat, float)
+    return 2.0 * np.arctan2(q[:, 1], q[:, 3])
+
+
+def has_orientation(series) -> bool:
+    """Whether a head IMU series carries a measured orientation (not the all-zero or identity
+    quaternion every sensor-only record holds)."""
+    q = series.values.get("quat")
+    return q is not None and len(q) > 1 and bool(np.any(np.abs(q[:, 1]) > 1e-9))
+
+
+def curves(t, fx, fz, pitch, rate) -> dict:
+    """The four record-frame curves from a head IMU's specific force (head frame, m/s²), its
+    pitch in the seat frame (rad) and pitch rate (rad/s)."""
+    c, s = np.cos(pitch), np.sin(pitch)
+    sx, sz = fx * c + fz * s, -fx * s + fz * c       # R(ψ)·f (model.chain.rotate, on arrays)
+    return {"head_ax_sled": sx / G, "head_az_sled": (sz - G) / G,
+            "head_alpha": np.gradient(rate, t), "head_rotation": np.degrees(pitch - pitch[0])}
+
+
+def scores(run, measured_topic: str = "/head/imu", window=WINDOW) -> dict | None:
+    """ISO/TS 18571 of the model against the record on the four channels, or None when the
+    record does not measure the head's orientation."""
+    m = run.bag.series.get(measured_topic)
+    if m is None or not has_orientation(m):
+        return None
+    meas = curves(m.t, m.values["lin"][:, 0], m.values["lin"][:, 2],
+                  head_pitch_of(m.values["quat"]), m.values["ang"][:, 1])
+    res = run.result
+    pred = curves(res.t, res.head_fx, res.head_fz, res.head_pitch, res.head_rate)
+    t0 = float(min(m.t[0], res.t[0]))
+    tt = t0 + np.arange(window[0], window[1], 1.0 / RATE)
+    if tt[-1] > min(m.t[-1], res.t[-1]):
+        return None                                  # the record ends inside the window
+    out = {}
+    for name, unit in CHANNELS.items():
+        r = iso18571(np.interp(tt, m.t, meas[name]), np.interp(tt, res.t, pred[name]),
+                     dt=1.0 / RATE)
+        out[name] = {"unit": unit, "iso18571": r}
+    return {"window_ms": [window[0] * 1e3, window[1] * 1e3],
+            "time_zero": "the record's first sample", "filter": "none (as recorded)",
+            "channels": out}
