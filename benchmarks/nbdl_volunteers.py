@@ -1,0 +1,182 @@
+"""The loop on seven real people (NBDL 15 G frontal sled tests, data/nbdl/): import, fit each
+volunteer, the typical volunteer, and leave-one-subject-out, timed as a user waits for it.
+
+    .venv/bin/python benchmarks/nbdl_volunteers.py [--write-typical config/nbdl_typical.yaml]
+
+Prints, per volunteer and as medians, ISO/TS 18571 ratings (50–250 ms of the record) on the
+four channels the records measure (analysis/record_frame.py): the thesis's model (iii) driven
+by the rotating T1, the shipped typical model, each volunteer's own fit, and the typical model
+of the other six (its parameters the median of their fits) against the reference a model must
+beat: the mean response of the other six.
+
+The fit: bounded least squares (scipy) of the slip joint, both pitch joints (S1, V1, the stop
+S2 beyond S5, the neutral angle θ0), the neck length (a factor on the C7–T1 → OC and → neck CG
+vectors) and the head CG (= the head IMU point, which the records cannot tell apart), on the
+four record-frame curves each divided by its measured peak. The record-frame curves are what
+these records measure; the package's own fit (atb-neck fit) whitens sensor-frame channels by a
+noise floor that a model this far from the data never reaches.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import least_squares
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from atb_neck_ros import config  # noqa: E402
+from atb_neck_ros.analysis import record_frame  # noqa: E402
+from atb_neck_ros.analysis.iso18571 import iso18571  # noqa: E402
+from atb_neck_ros.bagio import read_bag  # noqa: E402
+from atb_neck_ros.model import ModelSpec, build, simulate  # noqa: E402
+from atb_neck_ros.model.segments import L7  # noqa: E402
+
+RECORDS = ROOT / "data" / "nbdl" / "15g"
+MAP = ROOT / "config" / "import" / "nbdl.yaml"
+TYPICAL = ROOT / "config" / "nbdl_typical.yaml"
+THESIS_III = ROOT / "config" / "l7_slip.yaml"
+NAMES = tuple(record_frame.CHANNELS)
+# (effect or "segments", parameter, lower, upper): what each volunteer's fit moves
+FITTED = (("neck_pitch", "S1", 0, 500), ("neck_pitch", "V1", 0, 20), ("neck_pitch", "S2", 0, 2e4),
+          ("neck_pitch", "S5", 0.05, 1.0), ("neck_pitch", "theta0", -0.5, 0.5),
+          ("head_pitch", "S1", 0, 500), ("head_pitch", "V1", 0, 20), ("head_pitch", "S2", 0, 2e4),
+          ("head_pitch", "S5", 0.05, 1.0), ("head_pitch", "theta0", -0.5, 0.5),
+          ("slip_joint", "k1", 1e3, 1e5), ("slip_joint", "c1", 0, 3000),
+          ("segments", "neck_length", 0.7, 1.4), ("segments", "cg_x", -0.02, 0.06),
+          ("segments", "cg_z", 0.0, 0.08))
+
+
+class Record:
+    """One imported volunteer: the drive (T1), the measured record-frame curves."""
+
+    def __init__(self, name, bag_path, cfg):
+        bag = read_bag(bag_path)
+        d, m = bag.get(cfg.drive_topic), bag.get(cfg.measured_topic)
+        self.name, self.t, self.f, self.w = name, d.t, d.values["lin"], cfg.pitch_rate(d)
+        self.meas = record_frame.curves(m.t, m.values["lin"][:, 0], m.values["lin"][:, 2],
+                                        record_frame.head_pitch_of(m.values["quat"]),
+                                        m.values["ang"][:, 1])
+        self.mt = m.t
+        lo, hi = record_frame.WINDOW
+        self.tt = self.t[0] + np.arange(lo, hi, 1.0 / record_frame.RATE)
+        self.sel = (m.t >= self.t[0] + lo) & (m.t <= self.t[0] + hi)
+        self.scale = {k: np.abs(v[self.sel]).max() for k, v in self.meas.items()}
+
+    def predicted(self, spec):
+        r = simulate(build(spec), self.t, self.f, pitch_rate=self.w)
+        return record_frame.curves(r.t, r.head_fx, r.head_fz, r.head_pitch, r.head_rate)
+
+    def ratings(self, curves, t=None) -> dict:
+        t = self.t if t is None else t
+        return {k: iso18571(np.interp(self.tt, self.mt, self.meas[k]),
+                            np.interp(self.tt, t, curves[k]), dt=1.0 / record_frame.RATE)
+                ["overall"] for k in NAMES}
+
+
+def values_of(spec) -> np.ndarray:
+    seg = spec.segments
+    out = []
+    for eff, p, _, _ in FITTED:
+        if eff != "segments":
+            out.append(spec.effects[eff][p])
+    lam = seg.c7t1_to_oc[1] / L7.c7t1_to_oc[1]
+    return np.array(out + [lam, *seg.oc_to_head_cg])
+
+
+def spec_of(base, x) -> ModelSpec:
+    eff = {k: dict(v) for k, v in base.effects.items()}
+    for (name, p, _, _), v in zip(FITTED, x):
+        if name != "segments":
+            eff[name][p] = float(v)
+    lam, cgx, cgz = (float(v) for v in x[-3:])
+    seg = replace(base.segments, c7t1_to_oc=tuple(lam * v for v in L7.c7t1_to_oc),
+                  c7t1_to_neck_cg=tuple(lam * v for v in L7.c7t1_to_neck_cg),
+                  oc_to_head_cg=(cgx, cgz), oc_to_head_imu=(cgx, cgz))
+    return ModelSpec(eff, base.onset_threshold, base.max_step, seg)
+
+
+def fit(rec, base) -> np.ndarray:
+    def residual(x):
+        try:
+            p = rec.predicted(spec_of(base, x))
+        except Exception:                 # a parameter set the model refuses: far away
+            return np.full(4 * rec.sel.sum(), 10.0)
+        r = np.concatenate([(np.interp(rec.mt[rec.sel], rec.t, p[k]) - rec.meas[k][rec.sel])
+                            / rec.scale[k] for k in NAMES])
+        return np.where(np.isfinite(r), r, 10.0)
+    lo, hi = np.array([f[2] for f in FITTED]), np.array([f[3] for f in FITTED])
+    x0 = np.clip(values_of(base), lo, hi)
+    return least_squares(residual, x0, bounds=(lo, hi), x_scale=hi - lo, diff_step=1e-3,
+                         max_nfev=600).x
+
+
+def table(title, rows):
+    print(f"\n{title}")
+    print(f"  {'record':8s}" + "".join(f"{n:>15s}" for n in NAMES))
+    for name, r in rows:
+        print(f"  {name:8s}" + "".join(f"{r[n]:15.3f}" for n in NAMES))
+    med = {n: float(np.median([r[n] for _, r in rows])) for n in NAMES}
+    print(f"  {'median':8s}" + "".join(f"{med[n]:15.3f}" for n in NAMES))
+    return med
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--write-typical", metavar="YAML", help="write the median of the seven "
+                    "fits as a params file (the shipped one: config/nbdl_typical.yaml)")
+    a = ap.parse_args(argv)
+    tic = time.perf_counter()
+    cfg = config.load(TYPICAL)
+    tmp = Path(tempfile.mkdtemp(prefix="nbdl_"))
+    recs = []
+    exe = Path(sys.executable).with_name("atb-neck")
+    for csv in sorted(RECORDS.glob("*.csv")):
+        name = csv.stem.rsplit("_", 1)[-1]
+        subprocess.run([str(exe), "import", str(csv), "--map", str(MAP), "-o",
+                        str(tmp / name)], check=True, stdout=subprocess.DEVNULL)
+        recs.append(Record(name, tmp / name, cfg))
+    t_import = time.perf_counter() - tic
+    base = cfg.spec
+    thesis = config.load(THESIS_III).spec
+    thesis = ModelSpec(thesis.effects, thesis.onset_threshold, thesis.max_step, base.segments)
+    table("thesis model (iii), T1 drive rotating", [(r.name, r.ratings(r.predicted(thesis)))
+                                                   for r in recs])
+    table("typical model (config/nbdl_typical.yaml)",
+          [(r.name, r.ratings(r.predicted(base))) for r in recs])
+    tic_fit = time.perf_counter()
+    xs = [fit(r, base) for r in recs]
+    t_fit = time.perf_counter() - tic_fit
+    table("own fit (each volunteer alone)",
+          [(r.name, r.ratings(r.predicted(spec_of(base, x)))) for r, x in zip(recs, xs)])
+    loso, mean_ref = [], []
+    for i, r in enumerate(recs):
+        others = [j for j in range(len(recs)) if j != i]
+        typical = spec_of(base, np.median([xs[j] for j in others], axis=0))
+        loso.append((r.name, r.ratings(r.predicted(typical))))
+        mean = {k: np.mean([np.interp(r.mt, recs[j].mt, recs[j].meas[k]) for j in others],
+                           axis=0) for k in NAMES}
+        mean_ref.append((r.name, r.ratings(mean, r.mt)))
+    table("leave one out: the typical model of the other six", loso)
+    table("reference: the mean response of the other six", mean_ref)
+    if a.write_typical:
+        spec = spec_of(base, np.median(xs, axis=0))
+        config.dump(cfg.with_spec(spec), a.write_typical,
+                    header="the typical NBDL volunteer: median of seven fits "
+                           "(benchmarks/nbdl_volunteers.py)")
+    total = time.perf_counter() - tic
+    print(f"\nimport seven {t_import:.1f} s, fit seven {t_fit:.1f} s, whole walk-through "
+          f"{total:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
