@@ -264,8 +264,17 @@ def loso_doc(results: list) -> dict:
             "units": "G", "models": MODEL_TITLES, "summary": summary, "records": recs}
 
 
-def fit_jobs(subjects_path, cfg, keys) -> list:
-    return batch.jobs([str(subjects_path)], "fit", cfg, params=keys)
+def fit_jobs(sf, cfg, keys) -> list:
+    """The per-record fit jobs of subjects file ``sf`` (model/subjects.py); UserError naming
+    the file when it lists no records or a record's bag is missing."""
+    if not sf.records:
+        raise UserError(f"--subjects {sf.path}: lists no records (add 'records:', each a "
+                        "bag directory and its subject; docs/subjects.md)")
+    try:
+        return batch.jobs([str(sf.path)], "fit", cfg, params=keys)
+    except UserError as e:
+        msg = str(e).removeprefix("batch: ")
+        raise UserError(f"--subjects {sf.path}: {msg}") from None
 
 
 def check_subjects_path(path) -> Path:

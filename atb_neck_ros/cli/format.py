@@ -6,6 +6,7 @@ number. Progress refreshes in place on a terminal and prints a few plain lines w
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -135,9 +136,20 @@ def replay_next(s, bag_path, cfg_path) -> list[str]:
         ("report", f"atb-neck report {bag_path} --config {cfg_path} -o {rec}_report.html")])]
 
 
+# an estimate of what is left rests on at least this many finished items, and this share of
+# them: the first items carry the pool's start-up (a 4 s sweep's first line said ~2440 s)
+ETA_AFTER, ETA_AFTER_SHARE = 5, 0.05
+
+
+def eta_needs(total) -> int:
+    """How many of ``total`` items must be finished before what is left is estimated."""
+    return max(ETA_AFTER, math.ceil(ETA_AFTER_SHARE * total))
+
+
 class RunsProgress:
     """``progress(done, total)`` over a sweep's runs: one stderr line, rewritten on a terminal,
-    every 10 % otherwise, with the elapsed time and an estimate of what is left."""
+    every 10 % otherwise, with the elapsed time and, once a few runs are done
+    (:func:`eta_needs`), an estimate of what is left."""
 
     def __init__(self, label):
         self.label, self.t0, self.last = label, time.perf_counter(), -1
@@ -151,9 +163,9 @@ class RunsProgress:
             return
         self.last = pct
         el = time.perf_counter() - self.t0
-        eta = el / done * (total - done)
-        msg = (f"{self.label}: {done}/{total} runs ({pct} %), {el:.1f} s elapsed, "
-               f"~{eta:.0f} s left")
+        left = f", ~{el / done * (total - done):.0f} s left" \
+            if done >= eta_needs(total) and done < total else ""
+        msg = f"{self.label}: {done}/{total} runs ({pct} %), {el:.1f} s elapsed{left}"
         print(("\r" + msg) if self.tty else msg, end="\n" if not self.tty or done == total
               else "", file=sys.stderr, flush=True)
 
@@ -182,7 +194,10 @@ class BatchProgress:
             return
         self.last = now
         pct = 100.0 * done / total
-        speed = f"{rate:.1f} records/min" if rate else "-- records/min"
+        need = eta_needs(total - cached)
+        known = done - cached >= need
+        speed = f"{rate:.1f} records/min" if rate and known else "-- records/min"
+        when = "ETA 0 s" if done >= total else \
+            (f"ETA {duration(eta)}" if known else f"ETA after {need} records computed")
         print(f"batch: {done}/{total} records ({pct:.0f} %), {failed} failed, {cached} from "
-              f"cache; {speed}; ETA {duration(eta) if done < total else '0 s'}",
-              file=sys.stderr, flush=True)
+              f"cache; {speed}; {when}", file=sys.stderr, flush=True)

@@ -53,12 +53,12 @@ def cmd_population(a) -> int:
         raise UserError(f"{path}: {len(sf.subjects)} subject(s); a population needs at least 3")
     if a.jobs is not None and a.jobs < 1:
         raise UserError("--jobs needs ≥ 1 worker")
+    jobs = study.fit_jobs(sf, cfg, keys)          # a bad records list: before any output
     out = Path(a.output)
     out.mkdir(parents=True, exist_ok=True)
     synthetic = bool(sf.provenance and "SYNTHETIC" in sf.provenance.upper())
     if synthetic:
         _say(f"NOTE: {sf.provenance}")
-    jobs = study.fit_jobs(path, cfg, keys)
     with batch.engine(a.dask_scheduler, a.dask_local, a.jobs) as (client, engine):
         _say(f"{len(sf.subjects)} subjects, {len(jobs)} records, fitting "
              f"{', '.join(k.split('.', 1)[1] for k in keys)} with {cfg.source} ({engine})")
@@ -131,7 +131,10 @@ def _short(key):
     return key.rsplit(".", 1)[1]
 
 
-def _figures(doc, keys, units, out) -> list:
+def estimates_figure(doc, keys, units):
+    """Subject estimates over the population: per parameter the band 95 % of subjects lie in,
+    the typical value and its 95 % interval (the darker inner band), every band in the
+    legend."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -144,15 +147,24 @@ def _figures(doc, keys, units, out) -> list:
         v = np.array([doc["subjects"][s][k]["value"] for s in ids])
         e = np.array([doc["subjects"][s][k]["sigma"] for s in ids]) * 1.959964
         x = np.arange(len(ids))
-        ax.axhspan(*p["range95"], color="tab:blue", alpha=0.15, label="population 95 %")
-        ax.axhline(p["mean"], color="tab:blue", lw=1.5, label="geometric mean")
-        ax.axhspan(*p["mean_ci95"], color="tab:blue", alpha=0.25, lw=0)
+        ax.axhspan(*p["range95"], color="tab:blue", alpha=0.15, lw=0,
+                   label="95 % of subjects (population)")
+        ax.axhline(p["mean"], color="tab:blue", lw=1.5, label="typical (geometric mean)")
+        ax.axhspan(*p["mean_ci95"], color="tab:blue", alpha=0.25, lw=0,
+                   label="typical value's 95 % interval")
         ax.errorbar(x, v, yerr=e, fmt="o", color="k", ms=4, capsize=2, label="subject ± 2σ")
         ax.set_xticks(x, ids, rotation=90, fontsize=7)
         ax.set_title(f"{_short(k)} ({units[k]})", fontsize=9)
     axes[0][0].legend(fontsize=6, loc="best")
     fig.suptitle(f"Subject estimates over the population band{tag}", fontsize=10)
     fig.tight_layout()
+    return fig
+
+
+def _figures(doc, keys, units, out) -> list:
+    fig = estimates_figure(doc, keys, units)        # selects the Agg backend
+    import matplotlib.pyplot as plt
+    tag = " (SYNTHETIC cohort)" if doc["synthetic"] else ""
     p1 = out / "population_estimates.png"
     fig.savefig(p1, dpi=110)
     plt.close(fig)
@@ -179,20 +191,30 @@ def _figures(doc, keys, units, out) -> list:
     return [str(p1), str(p2)]
 
 
+PARAM_HEADER = ("parameter", "typical", "typical: 95 % interval", "spread: SD of ln",
+                "spread: 95 % interval", "CV", "covariate")
+
+
+def param_rows(doc, keys, units) -> list:
+    """The population table's rows (PARAM_HEADER): each interval beside what it is of."""
+    rows = []
+    for k in keys:
+        p, u = doc["parameters"][k], units[k]
+        rows.append((k, f"{p['mean']:.4g} {u}",
+                     f"[{p['mean_ci95'][0]:.4g}, {p['mean_ci95'][1]:.4g}] {u}",
+                     f"{p['sd']:.3f} [1]", f"[{p['sd_ci95'][0]:.3f}, {p['sd_ci95'][1]:.3f}]",
+                     f"{p['cv'] * 100:.0f} %", p["covariate"] or "none"))
+    return rows
+
+
 def _print_summary(doc, keys, units):
     if doc["synthetic"]:
         print(f"SYNTHETIC cohort: {doc['provenance']}")
     print(f"Population of {doc['n_subjects']} subjects ({doc['n_records']} records): "
-          f"'typical aircrew' = the geometric mean, 95 % intervals")
-    print(f"  {'parameter':30s} {'typical':>26s}   {'between-subject SD of ln':>24s}  "
-          f"covariate")
-    for k in keys:
-        p = doc["parameters"][k]
-        u = units[k]
-        print(f"  {k:30s} {p['mean']:10.4g} {u:7s} [{p['mean_ci95'][0]:.4g}, "
-              f"{p['mean_ci95'][1]:.4g}]   {p['sd']:.3f} [{p['sd_ci95'][0]:.3f}, "
-              f"{p['sd_ci95'][1]:.3f}] (CV {p['cv'] * 100:.0f} %)  "
-              f"{p['covariate'] or 'none'}")
+          "'typical aircrew' = the geometric mean, spread = the between-subject SD of "
+          "ln(value); 95 % intervals of each")
+    for line in fmt.table(param_rows(doc, keys, units), header=PARAM_HEADER):
+        print(line)
     corr = doc["correlation"]
     pairs = [(a, b) for i, a in enumerate(keys) for b in keys[i + 1:]]
     txt = ", ".join(f"{_short(a)}–{_short(b)} "
@@ -250,30 +272,10 @@ def add_commands(sub) -> None:
 def cmd_population_envelope(a) -> int:
     """`atb-neck envelope --population DIR/population.json`: each case over subjects drawn
     from the population; the limit a --fraction of them keep beside the L7-only limit."""
-    from .. import config
     from ..design import envelope as env
     from ..design import population_envelope as penv
     t0 = time.perf_counter()
-    src = Path(a.population)
-    try:
-        doc = json.loads(src.read_text())
-    except (OSError, ValueError) as e:
-        raise UserError(f"--population {src}: not a readable JSON file ({e})") from None
-    if not isinstance(doc, dict):
-        raise UserError(f"--population {src}: not a population file (write one with "
-                        "atb-neck population)")
-    cfg_path = a.config or doc.get("config")
-    if not cfg_path:
-        raise UserError("--population: give --config (the population file names none)")
-    cfg = config.load(cfg_path)
-    if not 0.5 <= a.fraction < 1.0:
-        raise UserError(f"--fraction {a.fraction:g}: a fraction of the population in "
-                        "[0.5, 1), e.g. 0.95")
-    if a.population_subjects < 10:
-        raise UserError(f"--population-subjects {a.population_subjects}: need ≥ 10 drawn "
-                        "subjects")
-    if a.jobs is not None and a.jobs < 1:
-        raise UserError("--jobs needs ≥ 1 worker")
+    src, doc, cfg_path, cfg = _read_population_args(a)
     out = Path(a.output)
     if out.exists() and any(out.iterdir()):
         raise UserError(f"{out}: exists and is not empty; refusing to overwrite")
@@ -303,28 +305,8 @@ def cmd_population_envelope(a) -> int:
     sweep = penv.PopulationSweep(base, subjects, cases, drives, joint, cfg.tolerance_set)
     rows = penv.run(sweep, a.jobs, fmt.RunsProgress("envelope --population"))
     out.mkdir(parents=True, exist_ok=True)
-    lines = []
-    l7 = {(lim["drive"], lim["posture_deg"], lim["dx_m"], lim["dz_m"]): lim
-          for lim in env.limits(l7_rows)}
-    for crit_name, crit in (("every_margin", env.CRITERIA), ("neck_only", env.NECK)):
-        l7c = {(lim["drive"], lim["posture_deg"], lim["dx_m"], lim["dz_m"]): lim
-               for lim in env.limits(l7_rows, 1.0, "u_{}", crit)}
-        for line, lims in penv.subject_limits(rows, crit).items():
-            lines.append({"criteria": crit_name, "drive": line[0], "posture_deg": line[1],
-                          "dx_m": line[2], "dz_m": line[3],
-                          "population": penv.population_limit(lims, a.fraction),
-                          "l7_only": {k: l7c[line][k] for k in
-                                      ("dm_limit_kg", "beyond_grid", "limited_by")}})
-    del l7
-    with open(out / "population_cases.csv", "w", newline="") as fh:
-        w = csv.writer(fh)
-        cols = ["subject", "height_m", "mass_kg"] + list(env.COLUMNS)
-        w.writerow(cols)
-        for r in rows:
-            size = subjects[r["subject"]][0]
-            w.writerow([r["subject"], size.get("height_m", ""), size.get("mass_kg", "")]
-                       + [format(r[c], ".10g") if isinstance(r[c], float) else r[c]
-                          for c in env.COLUMNS])
+    lines = _limit_lines(rows, l7_rows, a.fraction)
+    _write_cases_csv(out / "population_cases.csv", rows, subjects)
     res = {"population": str(src), "config": str(cfg_path), "synthetic": pm.synthetic,
            "provenance": pm.provenance, "fraction": a.fraction,
            "subjects_drawn": len(subjects), "seed": a.seed,
@@ -342,25 +324,112 @@ def cmd_population_envelope(a) -> int:
     if a.json:
         print(json.dumps(res, indent=2))
         return 0
+    _print_envelope(res, pm, len(subjects), out)
+    return 0
+
+
+def _read_population_args(a):
+    """(path, document, config path, config) of envelope --population; UserError on a bad
+    file or option."""
+    from .. import config
+    src = Path(a.population)
+    try:
+        doc = json.loads(src.read_text())
+    except (OSError, ValueError) as e:
+        raise UserError(f"--population {src}: not a readable JSON file ({e})") from None
+    if not isinstance(doc, dict):
+        raise UserError(f"--population {src}: not a population file (write one with "
+                        "atb-neck population)")
+    cfg_path = a.config or doc.get("config")
+    if not cfg_path:
+        raise UserError("--population: give --config (the population file names none)")
+    cfg = config.load(cfg_path)
+    if not 0.5 <= a.fraction < 1.0:
+        raise UserError(f"--fraction {a.fraction:g}: a fraction of the population in "
+                        "[0.5, 1), e.g. 0.95")
+    if a.population_subjects < 10:
+        raise UserError(f"--population-subjects {a.population_subjects}: need ≥ 10 drawn "
+                        "subjects")
+    if a.jobs is not None and a.jobs < 1:
+        raise UserError("--jobs needs ≥ 1 worker")
+    return src, doc, cfg_path, cfg
+
+
+def _write_cases_csv(path, rows, subjects):
+    from ..design import envelope as env
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["subject", "height_m", "mass_kg"] + list(env.COLUMNS))
+        for r in rows:
+            size = subjects[r["subject"]][0]
+            w.writerow([r["subject"], size.get("height_m", ""), size.get("mass_kg", "")]
+                       + [format(r[c], ".10g") if isinstance(r[c], float) else r[c]
+                          for c in env.COLUMNS])
+
+
+def _limit_lines(rows, l7_rows, fraction) -> list:
+    """Per criteria set and limit line: the population's limit beside L7's alone."""
+    from ..design import envelope as env
+    from ..design import population_envelope as penv
+    lines = []
+    for crit_name, crit in (("every_margin", env.CRITERIA), ("neck_only", env.NECK)):
+        l7c = {(lim["drive"], lim["posture_deg"], lim["dx_m"], lim["dz_m"]): lim
+               for lim in env.limits(l7_rows, 1.0, "u_{}", crit)}
+        for line, lims in penv.subject_limits(rows, crit).items():
+            lines.append({"criteria": crit_name, "drive": line[0], "posture_deg": line[1],
+                          "dx_m": line[2], "dz_m": line[3],
+                          "population": penv.population_limit(lims, fraction),
+                          "l7_only": {k: l7c[line][k] for k in
+                                      ("dm_limit_kg", "beyond_grid", "limited_by")}})
+    return lines
+
+
+def _print_envelope(res, pm, n_subjects, out):
     if pm.synthetic:
         print(f"SYNTHETIC cohort: {pm.provenance}")
     print(f"Helmet limit for the population: largest added mass at which "
-          f"{a.fraction * 100:g} % of {len(subjects)} drawn subjects keep every margin, "
+          f"{res['fraction'] * 100:g} % of {n_subjects} drawn subjects keep every margin, "
           f"beside L7's model")
-
-    def limit(d):
-        if d["dm_limit_kg"] is None:
-            return "none"
-        return f"{'≥ ' if d['beyond_grid'] else ''}{d['dm_limit_kg']:.2f} kg"
-    for ln in lines:
+    lightest = min(res["grid"]["dm_kg"])
+    for ln in res["limits"]:
         p = ln["population"]
+        own = p["subject_limits_kg"]
         print(f"  {ln['criteria']:12s} {ln['drive']:12s} dx {ln['dx_m'] * 100:5.2f} cm  dz "
-              f"{ln['dz_m'] * 100:5.2f} cm: population {limit(p)} "
-              f"(subjects' own limits {_kg(p['subject_limits_kg']['min'])} .. "
-              f"{_kg(p['subject_limits_kg']['max'])}), L7 only {limit(ln['l7_only'])}")
+              f"{ln['dz_m'] * 100:5.2f} cm: population {population_limit_text(p, lightest)} "
+              f"(subjects' own limits {_kg(own['min'])} .. {_kg(own['max'])}); L7 only "
+              f"{l7_limit_text(ln['l7_only'], lightest)}")
     print(f"wrote {out / 'population_envelope.json'}, {out / 'population_cases.csv'} in "
           f"{res['elapsed_s']:.1f} s")
-    return 0
+
+
+def _criteria_words(counts: dict) -> str:
+    from ..design.envelope import CRITERION_WORDS
+    return ", ".join(f"{CRITERION_WORDS.get(c, c)} ({n})"
+                     for c, n in sorted(counts.items(), key=lambda cn: -cn[1]))
+
+
+def population_limit_text(p, lightest_kg) -> str:
+    """The population's limit with its cause: what limits the subjects (how many each), or
+    that even the lightest helmet fails, for how many, on which criterion."""
+    if p["dm_limit_kg"] is None:
+        return (f"none: even the lightest helmet (+{lightest_kg:.2f} kg) fails for "
+                f"{p['failing_lightest']} of {p['subjects']} subjects, on "
+                f"{_criteria_words(p.get('failing_lightest_by') or p['limited_by'])}")
+    if p["beyond_grid"]:
+        return (f"≥ {p['dm_limit_kg']:.2f} kg ({p['passing_whole_grid']} of {p['subjects']} "
+                "subjects pass the whole grid)")
+    return f"{p['dm_limit_kg']:.2f} kg, limited by {_criteria_words(p['limited_by'])}"
+
+
+def l7_limit_text(d, lightest_kg) -> str:
+    """L7's own limit with its cause (the criterion that limits, or fails the lightest)."""
+    from ..design.envelope import CRITERION_WORDS
+    why = CRITERION_WORDS.get(d["limited_by"], d["limited_by"])
+    if d["dm_limit_kg"] is None:
+        return f"none: even the lightest helmet (+{lightest_kg:.2f} kg) fails, on {why}"
+    if d["beyond_grid"]:
+        return f"≥ {d['dm_limit_kg']:.2f} kg (passes the whole grid)"
+    return f"{d['dm_limit_kg']:.2f} kg, limited by {why}"
 
 
 def _kg(v):

@@ -162,10 +162,12 @@ def population_limit(limits: list, fraction: float = FRACTION) -> dict:
     need = math.ceil(fraction * len(v) - 1e-9)
     q = float(np.sort(v)[len(v) - need])
     grid_max = max((lim["dm_max_grid_kg"] or 0.0) for lim in limits)
-    by = {}
+    by, lightest_by = {}, {}                 # subjects per limiting criterion
     for lim in limits:
         if lim["limited_by"]:
             by[lim["limited_by"]] = by.get(lim["limited_by"], 0) + 1
+            if lim["dm_limit_kg"] is None:       # failed even the grid's lightest mass
+                lightest_by[lim["limited_by"]] = lightest_by.get(lim["limited_by"], 0) + 1
     return {"fraction": fraction, "subjects": len(limits),
             "dm_limit_kg": None if q == -math.inf else (grid_max if q == math.inf else q),
             "beyond_grid": q == math.inf,
@@ -173,7 +175,7 @@ def population_limit(limits: list, fraction: float = FRACTION) -> dict:
             "failing_lightest": int(np.sum(v == -math.inf)),
             "subject_limits_kg": {"min": _fin(np.min(v)), "median": _fin(np.median(v)),
                                   "max": _fin(np.max(v))},
-            "limited_by": by}
+            "limited_by": by, "failing_lightest_by": lightest_by}
 
 
 def _fin(x):

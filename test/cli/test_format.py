@@ -58,3 +58,25 @@ def test_replay_table_says_when_the_recording_is_incomplete():
     s["recorded"]["/predicted/head/imu"]["recorded"] = 895
     assert "complete" in "\n".join(replay_table(s)) and "INCOMPLETE" not in \
         "\n".join(replay_table(s))
+
+
+def test_progress_gives_no_eta_until_a_few_items_are_done(capsys, monkeypatch):
+    """A sweep's first run carries the pool's start-up: a line on it alone once said
+    ~2440 s left for a 4 s run. The estimate waits for 5 runs and 5 % of them."""
+    from atb_neck_ros.cli import format as fmt
+    monkeypatch.setattr(fmt.sys.stderr, "isatty", lambda: False, raising=False)
+    p = fmt.RunsProgress("envelope --population")
+    for done in (1, 4, 70, 140, 1400):
+        p(done, 1400)
+    lines = capsys.readouterr().err.splitlines()
+    assert "left" not in lines[0] and lines[0].endswith("s elapsed"), lines[0]
+    assert "left" in lines[1] and "(10 %)" in lines[1], lines
+    assert "left" not in lines[-1]                                   # done
+    b = fmt.BatchProgress()
+    b(0, 27, 0, 0, None, None, None)
+    b(1, 27, 0, 0, 60.0, 26.0, {"status": "ok"})
+    b(5, 27, 0, 0, 40.0, 33.0, {"status": "ok"})
+    b(27, 27, 0, 0, 40.0, 0.0, {"status": "ok"})
+    first, one, five, last = capsys.readouterr().err.splitlines()
+    assert "ETA after 5 records computed" in first and "-- records/min" in one
+    assert "ETA after 5" in one and "40.0 records/min; ETA 33 s" in five and "ETA 0 s" in last
