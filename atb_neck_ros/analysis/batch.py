@@ -310,6 +310,25 @@ def run_record(job: Job) -> dict:
 
 
 # -- engines ------------------------------------------------------------------------------
+@contextlib.contextmanager
+def _workers_ignore_sigint():
+    """Worker processes started inside this block ignore SIGINT: a Ctrl-C reaches the whole
+    process group, and only this process should answer it (the command's one line about
+    resuming), not every worker with a KeyboardInterrupt traceback. An ignored disposition
+    survives exec, and Python (and asyncio, in a Dask worker) then installs no
+    KeyboardInterrupt handler. A Ctrl-C while the workers start is lost (a second works)."""
+    import signal
+    import threading
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    saved = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, saved)
+
+
 def _local(todo, workers):
     """Results in completion order from a local process pool (terminated on interrupt)."""
     import multiprocessing as mp
@@ -322,7 +341,8 @@ def _local(todo, workers):
     saved = {k: os.environ.get(k) for k in THREAD_VARS}
     os.environ.update({k: "1" for k in THREAD_VARS if k not in os.environ})
     try:
-        pool = mp.get_context("spawn").Pool(workers)        # children take the environment
+        with _workers_ignore_sigint():                      # children take both
+            pool = mp.get_context("spawn").Pool(workers)
     finally:
         for k, v in saved.items():
             if v is None:
@@ -353,7 +373,8 @@ def dask_client(scheduler=None, local_workers=None):
     import dask
     # the workers' statistical profiler samples every thread every 10 ms, GIL held: on this
     # CPU-bound Python work it cost CPU per record against the local pool (docs/subjects.md)
-    with dask.config.set({"distributed.worker.profile.enabled": False}):
+    with dask.config.set({"distributed.worker.profile.enabled": False}), \
+            _workers_ignore_sigint():
         cluster = LocalCluster(n_workers=local_workers, threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address=None, silence_logs=40)
     return Client(cluster), cluster

@@ -245,3 +245,34 @@ def test_plugin_effects_reach_the_workers(tmp_path):
     p = _cli("batch", "compare", *bags, "-o", tmp_path / "b", "--config", cfg, "--jobs", "2")
     assert p.returncode == 0, p.stderr
     assert all(r["status"] == "ok" for r in _rows(tmp_path / "b" / "results.csv"))
+
+
+@pytest.mark.parametrize("engine", [["--jobs", "2"], ["--dask-local", "2"]],
+                         ids=["pool", "dask"])
+def test_ctrl_c_is_the_one_resume_line_without_a_worker_traceback(tmp_path, engine):
+    """Ctrl-C at a terminal sends SIGINT to the whole process group: the workers of either
+    engine are quiet (no 'Process SpawnPoolWorker-1:', no 'Process Dask Worker process (from
+    Nanny): Traceback … KeyboardInterrupt'), the command says it can be resumed, exit 130."""
+    if "--dask-local" in engine:
+        pytest.importorskip("distributed")
+    subjects = l7_copies(tmp_path / "s.yaml", 6)
+    out = tmp_path / "b"
+    # fits: seconds each, so the signal finds every worker inside a task
+    proc = subprocess.Popen([sys.executable, "-m", "atb_neck_ros.cli", "batch", "fit",
+                             str(subjects), "-o", str(out), "--config",
+                             "config/l7_fitted.yaml", "--params", "effects.slip_joint.k1",
+                             "effects.slip_joint.c1", *engine], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)          # its own group, as at a terminal
+    try:
+        _wait_for_cache(out, 2, proc)
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 130, err[-3000:]
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err[-3000:]
+    assert all(ln.startswith("batch: ") for ln in err.splitlines()), err[-3000:]
+    assert "batch: interrupted; finished records are kept in" in err and "resume" in err
