@@ -19,7 +19,9 @@ from .report_motion import side_view_html
 
 CSS = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 8px;"
        "color:#222}table{border-collapse:collapse;max-width:100%}td,th{border:1px solid #ccc;"
-       "padding:3px 8px;text-align:right;overflow-wrap:anywhere}th{background:#eee}"
+       "padding:3px 8px;text-align:right}th{background:#eee}"
+       # cells wrap between words only; a table too wide for the window scrolls by itself
+       "table{display:block;overflow-x:auto}"
        ".note{background:#fff3cd;padding:8px;border:1px solid #e0c060}"
        ".legend{font-size:90%;color:#444}img{max-width:100%;height:auto}"
        "pre{background:#f6f6f6;padding:6px;font-size:12px;white-space:pre-wrap}")
@@ -125,13 +127,15 @@ def _plot_injury(r):
 
 
 def _plot_ranking(d):
+    return _png(ranking_figure(d)) if d["candidates"] else ""
+
+
+def ranking_figure(d):
     """ΔBIC per candidate on a linear scale around the significance line (−10), clipped at
     ±RANK_CLIP with the value printed: a +5896 and a −2267 stay readable side by side."""
     import matplotlib.pyplot as plt
     from .diagnosis import SIGNIFICANT
     c = d["candidates"][::-1]
-    if not c:
-        return ""
     fig, ax = plt.subplots(figsize=(8, 0.4 * len(c) + 1.2))
     vals = [x["delta_bic"] for x in c]
     shown = np.clip(vals, -RANK_CLIP, RANK_CLIP)
@@ -143,11 +147,15 @@ def _plot_ranking(d):
     ax.axvline(SIGNIFICANT, ls="--", color="k", lw=0.8)
     ax.axvline(0, color="k", lw=0.5)
     ax.set_xlim(-1.6 * RANK_CLIP, 1.6 * RANK_CLIP)        # room for the printed values
-    ax.set_xticks([-RANK_CLIP, -RANK_CLIP / 2, SIGNIFICANT, 0, RANK_CLIP / 2, RANK_CLIP])
-    ax.set_xlabel(f"ΔBIC against the config as given [1] (left of dashed, ≤ {SIGNIFICANT:g}: "
-                  "significant; blue: significant)")
-    ax.set_title(f"diagnosis: {verdict_words(d['verdict'])}")
-    return _png(fig)
+    # the dashed line is named above the plot, not by a tick: −10 and 0 are 4 px apart
+    ax.set_xticks([-RANK_CLIP, -RANK_CLIP / 2, 0, RANK_CLIP / 2, RANK_CLIP])
+    line = f"{SIGNIFICANT:g}".replace("-", "\u2212")         # the minus of the tick labels
+    ax.text(SIGNIFICANT, 1.0, line, transform=ax.get_xaxis_transform(), ha="center",
+            va="bottom", fontsize=8)
+    ax.set_xlabel(f"ΔBIC against the config as given [1]; dashed: {line}, significant at "
+                  "or left of it (blue bars)")
+    ax.set_title(f"diagnosis: {verdict_words(d['verdict'])}", pad=14)   # the −10 above
+    return fig
 
 
 def _candidates_table(d) -> str:

@@ -22,7 +22,7 @@ from ..model import build, figure
 STEP_MS = 2.0                    # between animation frames (ms of test time)
 WINDOW_MS = (-50.0, 300.0)       # from the time reference: the impact and the rebound
 W, H, PAD = 560, 460, 30         # px: drawing, margin
-AXIS_H = 46                      # px: the time axis under it
+AXIS_H = 58                      # px: the time axis under it (ticks, then its label)
 
 # what is drawn (drawing order): (kind, id, points, style); kinds: line (two points), dot
 # (one point, radius px), ring (the head: radius in m), path (a point's history so far)
@@ -163,7 +163,8 @@ def _time_axis(t_ms, windows, peak_ms, ref_label):
     parts.append(f"<text x='{x(peak_ms):.1f}' y='7' font-size='10' text-anchor='middle'>"
                  f"peak</text><line id='sv-cursor' x1='{x(peak_ms):.1f}' y1='6' "
                  f"x2='{x(peak_ms):.1f}' y2='34' style='stroke:#d81b1b;stroke-width:2'/>")
-    parts.append(f"<text x='{W - PAD}' y='45' font-size='10' text-anchor='end'>time from "
+    parts.append(f"<text x='{W - PAD}' y='{AXIS_H - 5}' font-size='10' text-anchor='end'>"
+                 f"time from "
                  f"{html.escape(ref_label)} [ms]; shaded: failure windows</text></svg>")
     return "".join(parts), (t0, t1)
 

@@ -18,6 +18,39 @@ from test.importers.test_import_unmeasured import COLUMNS, write_lab_csv, write_
 
 ROOT = Path(__file__).resolve().parents[2]
 LEAK = re.compile(r"\b(None|nan|NaN|inf)\b|np\.float|\{'|\[np\.")
+# what the page lays out: words of table cells broken across lines (a break at a space, a
+# dash or a slash is fine), and pairs of SVG texts (tick labels, axis labels) whose boxes meet
+LAYOUT = """(() => {
+  const broken = [];
+  for (const cell of document.querySelectorAll('td, th')) {
+    const walk = document.createTreeWalker(cell, NodeFilter.SHOW_TEXT);
+    for (let n = walk.nextNode(); n; n = walk.nextNode()) {
+      for (const m of n.data.matchAll(/[^\\s\\-–—\\/]+/g)) {
+        const r = document.createRange();
+        r.setStart(n, m.index);
+        r.setEnd(n, m.index + m[0].length);
+        const lines = new Set([...r.getClientRects()].filter(q => q.width > 0)
+                              .map(q => Math.round(q.top)));
+        if (lines.size > 1) broken.push(m[0]);
+      }
+    }
+  }
+  const overlaps = [];
+  for (const svg of document.querySelectorAll('svg')) {
+    const t = [...svg.querySelectorAll('text')]
+      .filter(e => e.getAttribute('visibility') !== 'hidden')
+      .map(e => [e.textContent, e.getBoundingClientRect()]).filter(([, b]) => b.width > 0);
+    for (let i = 0; i < t.length; i++) {
+      for (let j = i + 1; j < t.length; j++) {
+        const a = t[i][1], b = t[j][1];
+        if (a.left < b.right && b.left < a.right && a.top < b.bottom && b.top < a.bottom) {
+          overlaps.push([t[i][0], t[j][0]]);
+        }
+      }
+    }
+  }
+  return {broken, overlaps, texts: document.querySelectorAll('svg text').length};
+})()"""
 
 
 def _cli(*args):
@@ -68,3 +101,15 @@ def test_report_reads_clean_in_a_browser(reports, name):
         assert "Not in the record: seat x" in text and "verdict: no library effect" in text
     if name == "l7":
         assert "no peak" in view.text                     # head pitch rate predicted 0
+
+
+@needs_browser
+@pytest.mark.parametrize("name", ["ladder", "nox", "l7", "recording"])
+def test_report_at_1400_px_breaks_no_word_and_overlaps_no_label(reports, name):
+    """At a 1400 px window: no table cell wraps inside a word ('excelle'/'nt', '1.00'/'0'),
+    and no two texts of an SVG (the side view's tick labels and its axis label) overlap."""
+    view = open_html(reports[name], width=1400, script=LAYOUT)
+    if name != "recording":                             # a recording's report has none
+        assert view.value["texts"] > 10                 # the side view was measured
+    assert view.value["broken"] == [], f"words broken across lines: {view.value['broken']}"
+    assert view.value["overlaps"] == [], f"overlapping labels: {view.value['overlaps']}"
