@@ -154,17 +154,20 @@ class RunsProgress:
     def __init__(self, label):
         self.label, self.t0, self.last = label, time.perf_counter(), -1
         self.tty = sys.stderr.isatty()
+        self.first = None                   # (done, elapsed) at the first call: the start-up
 
     def __call__(self, done, total):
+        el = time.perf_counter() - self.t0
+        self.first = self.first or (done, el)
         pct = int(100 * done / total)
         if not self.tty and pct // 10 == self.last // 10 and done != total:
             return
         if self.tty and pct == self.last and done != total:
             return
         self.last = pct
-        el = time.perf_counter() - self.t0
-        left = f", ~{el / done * (total - done):.0f} s left" \
-            if done >= eta_needs(total) and done < total else ""
+        n0, t0 = self.first                 # the rate since then leaves the start-up out
+        left = f", ~{(el - t0) / (done - n0) * (total - done):.0f} s left" \
+            if done - n0 >= eta_needs(total) and done < total else ""
         msg = f"{self.label}: {done}/{total} runs ({pct} %), {el:.1f} s elapsed{left}"
         print(("\r" + msg) if self.tty else msg, end="\n" if not self.tty or done == total
               else "", file=sys.stderr, flush=True)

@@ -199,7 +199,7 @@ def param_rows(doc, keys, units) -> list:
     """The population table's rows (PARAM_HEADER): each interval beside what it is of."""
     rows = []
     for k in keys:
-        p, u = doc["parameters"][k], units[k]
+        p, u = doc["parameters"][k], ("[1]" if units[k] in ("", "1") else units[k])
         rows.append((k, f"{p['mean']:.4g} {u}",
                      f"[{p['mean_ci95'][0]:.4g}, {p['mean_ci95'][1]:.4g}] {u}",
                      f"{p['sd']:.3f} [1]", f"[{p['sd_ci95'][0]:.3f}, {p['sd_ci95'][1]:.3f}]",
@@ -394,31 +394,40 @@ def _print_envelope(res, pm, n_subjects, out):
     for ln in res["limits"]:
         p = ln["population"]
         own = p["subject_limits_kg"]
+        spread = "" if own["min"] == own["max"] else \
+            f"; subjects' own limits {_kg(own['min'])} .. {_kg(own['max'])}"
         print(f"  {ln['criteria']:12s} {ln['drive']:12s} dx {ln['dx_m'] * 100:5.2f} cm  dz "
-              f"{ln['dz_m'] * 100:5.2f} cm: population {population_limit_text(p, lightest)} "
-              f"(subjects' own limits {_kg(own['min'])} .. {_kg(own['max'])}); L7 only "
-              f"{l7_limit_text(ln['l7_only'], lightest)}")
+              f"{ln['dz_m'] * 100:5.2f} cm: population {population_limit_text(p, lightest)}"
+              f"{spread}; L7 only {l7_limit_text(ln['l7_only'], lightest)}")
     print(f"wrote {out / 'population_envelope.json'}, {out / 'population_cases.csv'} in "
           f"{res['elapsed_s']:.1f} s")
 
 
 def _criteria_words(counts: dict) -> str:
+    """{criterion: subjects} as "upper-neck moment for 15 and peak Nij for 5" (most first);
+    one criterion alone is named without its count."""
     from ..design.envelope import CRITERION_WORDS
-    return ", ".join(f"{CRITERION_WORDS.get(c, c)} ({n})"
-                     for c, n in sorted(counts.items(), key=lambda cn: -cn[1]))
+    parts = [f"{CRITERION_WORDS.get(c, c)} for {n}"
+             for c, n in sorted(counts.items(), key=lambda cn: -cn[1])]
+    if len(parts) == 1:
+        return parts[0].rsplit(" for ", 1)[0]
+    return ", ".join(parts[:-1]) + " and " + parts[-1]
 
 
 def population_limit_text(p, lightest_kg) -> str:
     """The population's limit with its cause: what limits the subjects (how many each), or
     that even the lightest helmet fails, for how many, on which criterion."""
+    n = p["subjects"]
     if p["dm_limit_kg"] is None:
         return (f"none: even the lightest helmet (+{lightest_kg:.2f} kg) fails for "
-                f"{p['failing_lightest']} of {p['subjects']} subjects, on "
+                f"{p['failing_lightest']} of {n} subjects, on "
                 f"{_criteria_words(p.get('failing_lightest_by') or p['limited_by'])}")
     if p["beyond_grid"]:
-        return (f"≥ {p['dm_limit_kg']:.2f} kg ({p['passing_whole_grid']} of {p['subjects']} "
-                "subjects pass the whole grid)")
-    return f"{p['dm_limit_kg']:.2f} kg, limited by {_criteria_words(p['limited_by'])}"
+        return f"≥ {p['dm_limit_kg']:.2f} kg ({p['passing_whole_grid']} of {n} subjects " \
+               "pass the whole grid)"
+    limited = sum(p["limited_by"].values())
+    return (f"{p['dm_limit_kg']:.2f} kg, limited by {_criteria_words(p['limited_by'])} "
+            f"({limited} of {n} subjects reach a limit on the grid)")
 
 
 def l7_limit_text(d, lightest_kg) -> str:

@@ -80,3 +80,17 @@ def test_progress_gives_no_eta_until_a_few_items_are_done(capsys, monkeypatch):
     first, one, five, last = capsys.readouterr().err.splitlines()
     assert "ETA after 5 records computed" in first and "-- records/min" in one
     assert "ETA after 5" in one and "40.0 records/min; ETA 33 s" in five and "ETA 0 s" in last
+
+
+def test_progress_eta_leaves_the_start_up_out(capsys, monkeypatch):
+    """2.4 s of pool start-up before the first of 2600 runs, then 1 ms a run: at 10 % the
+    estimate is what is left of the runs (2.3 s), not of the start-up spread over them."""
+    from atb_neck_ros.cli import format as fmt
+    monkeypatch.setattr(fmt.sys.stderr, "isatty", lambda: False, raising=False)
+    clock = iter([0.0, 2.4, 2.4 + 0.259])
+    monkeypatch.setattr(fmt.time, "perf_counter", lambda: next(clock))
+    p = fmt.RunsProgress("envelope --population")
+    p(1, 2600)
+    p(260, 2600)
+    line = capsys.readouterr().err.splitlines()[-1]
+    assert line.endswith("2.7 s elapsed, ~2 s left"), line

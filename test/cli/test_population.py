@@ -121,11 +121,12 @@ def test_envelope_limit_text_names_the_cause():
     from atb_neck_ros.design import population_envelope as penv
     every_fails = penv.population_limit([_subject_limit(None, "dri")] * 100, 0.95)
     text = cli.population_limit_text(every_fails, 0.0)
-    assert text.startswith("none: even the lightest helmet (+0.00 kg) fails for 100 of 100 "
-                           "subjects, on seat pulse DRI (100)"), text
+    assert text == "none: even the lightest helmet (+0.00 kg) fails for 100 of 100 " \
+                   "subjects, on seat pulse DRI", text
     mixed = [_subject_limit(2.5 + 0.01 * k, "moment" if k % 4 else "nij") for k in range(20)]
     text = cli.population_limit_text(penv.population_limit(mixed, 0.95), 0.0)
-    assert text == "2.51 kg, limited by upper-neck moment (15), peak Nij (5)", text
+    assert text == "2.51 kg, limited by upper-neck moment for 15 and peak Nij for 5 (20 of " \
+                   "20 subjects reach a limit on the grid)", text
     every_passes = penv.population_limit([_subject_limit(3.0, None, True)] * 20, 0.95)
     assert cli.population_limit_text(every_passes, 0.0) == \
         "≥ 3.00 kg (20 of 20 subjects pass the whole grid)"
