@@ -320,7 +320,8 @@ def write_sensor_bag(path, imus: dict, points: dict | None = None, custom: dict 
                      lin_var=None, ang_var=None):
     """Write IMU and point topics from arrays (the synthetic bags, import and tests use this).
 
-    ``imus``: topic -> (t s, lin N×3 m/s², ang N×3 rad/s or None, frame);
+    ``imus``: topic -> (t s, lin N×3 m/s², ang N×3 rad/s or None, frame[, quat N×4 xyzw]);
+    an IMU with ``quat`` has its orientation marked known (covariance 0), else not provided;
     ``points``: topic -> (t s, xyz N×3 m, frame). Log time = header stamp, plus
     ``LOG_EPOCH_NS`` for relative stamps (custom_data ``log_time_offset_ns`` says so). An IMU
     without ``ang`` says so (angular_velocity_covariance[0] = −1, REP-145: not provided).
@@ -331,13 +332,16 @@ def write_sensor_bag(path, imus: dict, points: dict | None = None, custom: dict 
     if offset:
         custom["log_time_offset_ns"] = str(offset)
     with BagWriter(path, custom) as w:
-        for topic, (t, lin, ang, frame) in imus.items():
+        for topic, (t, lin, ang, frame, *quat) in imus.items():
             av = None if ang is None else ang_var
             ang = np.zeros_like(lin) if ang is None else ang
-            for tk, lk, ak in zip(np.asarray(t).tolist(), np.asarray(lin).tolist(),
-                                  np.asarray(ang).tolist()):
+            known = bool(quat) and quat[0] is not None
+            q = np.asarray(quat[0]) if known else np.tile([0.0, 0.0, 0.0, 1.0], (len(lin), 1))
+            for tk, lk, ak, qk in zip(np.asarray(t).tolist(), np.asarray(lin).tolist(),
+                                      np.asarray(ang).tolist(), q.tolist()):
                 w.write(topic, "sensor_msgs/msg/Imu", int(round(tk * 1e9)) + offset,
-                        imu_msg(tk, frame, lk, ak, lin_var=lin_var, ang_var=av))
+                        imu_msg(tk, frame, lk, ak, qk, lin_var=lin_var, ang_var=av,
+                                orientation_known=known))
         for topic, (t, xyz, frame) in (points or {}).items():
             for tk, pk in zip(np.asarray(t).tolist(), np.asarray(xyz).tolist()):
                 w.write(topic, "geometry_msgs/msg/PointStamped", int(round(tk * 1e9)) + offset,

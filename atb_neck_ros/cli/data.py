@@ -55,7 +55,10 @@ def cmd_import(a) -> int:
              "not in the record (tools use onset)"))
     for d in s["decisions"]:
         print(f"  {d}")
-    return 0
+    from ..importers.checks import line
+    for c in s.get("checks", []):
+        print(line(c))
+    return 1 if any(not c["passed"] for c in s.get("checks", [])) else 0
 
 
 def _add_import(sub) -> None:

@@ -232,15 +232,22 @@ def build_topics(record: Record, entries: list, axes: str, rate_hz: float | None
     decisions.append(f"gravity {g.source} in the source: {action}")
     custom = {"gravity": g.source, "gravity_action": action, "gravity_reason": g.reason,
               "axes": axes, "rate_hz": f"{rate:g}", "drive_channel": drive["source"]}
-    if time_zero_s is not None and t_start <= time_zero_s <= t_end:
-        custom["test_time_zero_ns"] = str(int(round((time_zero_s - t_start) * 1e9)))
-    elif time_zero_s is not None:
-        decisions.append(f"test time zero {time_zero_s:.4f} s lies outside the common span "
-                         f"{t_start:.4f}..{t_end:.4f} s: not recorded")
+    custom.update(time_zero_entries(time_zero_s, t_start, t_end, decisions))
     custom["record_time_of_first_sample_s"] = f"{t_start:.9g}"
     custom[UNMEASURED] = json.dumps(unmeasured)
     custom["decisions"] = json.dumps(decisions)
     return tg - t_start, topics, custom
+
+
+def time_zero_entries(time_zero_s, t_start: float, t_end: float, decisions: list) -> dict:
+    """custom_data ``test_time_zero_ns`` if test time zero lies in the common span (else a
+    decision saying it does not)."""
+    if time_zero_s is not None and t_start <= time_zero_s <= t_end:
+        return {"test_time_zero_ns": str(int(round((time_zero_s - t_start) * 1e9)))}
+    if time_zero_s is not None:
+        decisions.append(f"test time zero {time_zero_s:.4f} s lies outside the common span "
+                         f"{t_start:.4f}..{t_end:.4f} s: not recorded")
+    return {}
 
 
 def import_record(src, out, map_path=None, gravity: str = "auto",
@@ -253,6 +260,31 @@ def import_record(src, out, map_path=None, gravity: str = "auto",
     fmt = detect_format(src)
     mapping = load_map(map_path) if map_path else None
     record = read_record(src, fmt, mapping)
+    tz = (mapping or {}).get("time_zero_s")
+    tz_note = "from the map" if tz is not None else record.time_zero_note
+    tz = float(tz) if tz is not None else record.time_zero_s
+    from . import kinematics
+    if kinematics.is_kinematic(mapping):
+        t, imus, custom, checks = kinematics.build(record, mapping, gravity, rate_hz, tz)
+        custom = {"source": str(src), "format": fmt, "map": mapping["_path"], **custom}
+        points = {}
+    else:
+        t, imus, points, custom = _convert(record, mapping, gravity, rate_hz, tz)
+        custom = {"source": str(src), "format": fmt, **custom}
+        checks = []
+    if "test_time_zero_ns" in custom:
+        custom["test_time_zero"] = tz_note
+    # covariance unknown (all zeros, REP-145) for what was measured
+    bagio.write_sensor_bag(out, imus, points, custom, lin_var=0.0, ang_var=0.0)
+    return {"output": str(out), "format": fmt, "topics": sorted([*imus, *points]),
+            "samples": len(t),
+            **{k: v for k, v in custom.items() if k not in ("decisions", UNMEASURED, "checks")},
+            "unmeasured": json.loads(custom[UNMEASURED]),
+            "decisions": json.loads(custom["decisions"]), "checks": checks}
+
+
+def _convert(record, mapping, gravity, rate_hz, tz):
+    """A channel map's record → (t, imus, points, custom) for ``bagio.write_sensor_bag``."""
     entries, map_desc = _entries(mapping, record)
     axes = (mapping or {}).get("axes", record.axes)
     if axes not in cv.AXES:
@@ -260,23 +292,13 @@ def import_record(src, out, map_path=None, gravity: str = "auto",
                         f"(x forward, y right, z down: ISO-MME, SAE J211) or 'axes: rep103' "
                         f"(x forward, y left, z up)" if axes is None else
                         f"{map_desc}: axes '{axes}' (expected sae_j211 or rep103)")
-    tz = (mapping or {}).get("time_zero_s")
-    tz_note = "from the map" if tz is not None else record.time_zero_note
-    tz = float(tz) if tz is not None else record.time_zero_s
     t, topics, custom = build_topics(record, entries, axes, rate_hz, gravity, tz)
-    custom = {"source": str(src), "format": fmt, "map": map_desc,
+    custom = {"map": map_desc,
               "channels": json.dumps({f"{e['topic']} {e['kind']}.{e['axis']}": e["source"]
                                       for e in entries}), **custom}
-    if "test_time_zero_ns" in custom:
-        custom["test_time_zero"] = tz_note
     imus = {name: (t, tp.get("linear_acceleration", np.zeros((len(t), 3))),
                    tp.get("angular_velocity"), FRAMES[name])
             for name, tp in topics.items() if INPUT_TOPICS[name] == "sensor_msgs/msg/Imu"}
     points = {name: (t, tp["point"], FRAMES[name]) for name, tp in topics.items()
               if INPUT_TOPICS[name] == "geometry_msgs/msg/PointStamped"}
-    # covariance unknown (all zeros, REP-145) for what was measured
-    bagio.write_sensor_bag(out, imus, points, custom, lin_var=0.0, ang_var=0.0)
-    return {"output": str(out), "format": fmt, "topics": sorted(topics), "samples": len(t),
-            **{k: v for k, v in custom.items() if k not in ("decisions", UNMEASURED)},
-            "unmeasured": json.loads(custom[UNMEASURED]),
-            "decisions": json.loads(custom["decisions"])}
+    return t, imus, points, custom
