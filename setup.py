@@ -23,6 +23,7 @@ setup(
         ("share/" + package_name + "/config", glob("config/*.yaml")),
         ("share/" + package_name + "/config/foxglove", glob("config/foxglove/*.json")),
         ("share/" + package_name + "/config/subjects", glob("config/subjects/*.yaml")),
+        ("share/" + package_name + "/config/import", glob("config/import/*.yaml")),
     ] + bag_files,
     install_requires=["setuptools"],
     # optional: `atb-neck import` of ISO-MME / TDMS records, and `atb-neck view` (Foxglove).
