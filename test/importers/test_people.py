@@ -1,0 +1,174 @@
+"""Records of people: the seven NBDL 15 G frontal volunteer tests (data/nbdl/15g) imported with
+the shipped map (config/import/nbdl.yaml). Every check passes; wrong declarations (the
+accelerations declared body-fixed, the angle in radians, the angular acceleration in deg/s²)
+fail one; the topics agree with what is computed here from the CSV columns directly."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from atb_neck_ros import bagio
+from atb_neck_ros.errors import UserError
+from atb_neck_ros.importers import import_record
+from atb_neck_ros.model import G
+from atb_neck_ros.model.chain import to_body as model_to_body
+from atb_neck_ros.importers.kinematics import to_body
+
+ROOT = Path(__file__).resolve().parents[2]
+MAP = ROOT / "config" / "import" / "nbdl.yaml"
+RECORDS = sorted((ROOT / "data" / "nbdl" / "15g").glob("nbdl_15g_*.csv"))
+TESTS = [p.stem.rsplit("_", 1)[1] for p in RECORDS]
+
+
+def _csv(path):
+    return np.genfromtxt(path, delimiter=",", names=True)
+
+
+def _map(tmp_path, change):
+    m = yaml.safe_load(MAP.read_text())
+    change(m)
+    p = tmp_path / "map.yaml"
+    p.write_text(yaml.safe_dump(m, allow_unicode=True))
+    return p
+
+
+def _channels(m, kind):
+    return [c for c in m["channels"] if c["kind"] == kind]
+
+
+def test_seven_records_ship_with_their_provenance():
+    assert TESTS == ["1635", "1636", "1637", "1638", "1639", "1641", "1644"]
+    notice = (ROOT / "data" / "nbdl" / "NOTICE").read_text()
+    for needle in ("NHTSA Biomechanics Test Database", "Ewing", "Hartlen", "ARCGen",
+                   "measurement values only"):
+        assert needle in notice
+
+
+@pytest.mark.parametrize("path", RECORDS, ids=TESTS)
+def test_shipped_map_imports_and_every_check_passes(tmp_path, path):
+    s = import_record(path, tmp_path / "bag", MAP)          # no other option
+    names = [c["name"] for c in s["checks"]]
+    assert len(names) == 3 and "angle" in names[0] and " x " in names[1] and " z " in names[2]
+    assert all(c["passed"] for c in s["checks"]), s["checks"]
+    bag = bagio.read_bag(tmp_path / "bag")
+    stored = json.loads(bag.meta("checks"))
+    assert [set(c) >= {"name", "value", "limit", "passed"} for c in stored] == [True] * 3
+    assert [c["passed"] for c in stored] == [True] * 3
+    assert bag.meta("drive_topic") == "/chest/imu" and bag.meta("gravity") == "removed"
+    assert "head CG" in " ".join(s["decisions"]) and "CFC 180" in " ".join(s["decisions"])
+
+
+@pytest.mark.parametrize("change, failing", [
+    (lambda m: m.update(frame="body"), "displacement"),
+    (lambda m: [c.update(unit="rad") for c in _channels(m, "angle")], "angle"),
+    (lambda m: [c.update(unit="deg/s²") for c in _channels(m, "angular_acceleration")],
+     "angle"),
+], ids=["accelerations declared body-fixed", "angle declared rad",
+        "angular acceleration declared deg/s2"])
+def test_a_wrong_declaration_fails_a_check_on_every_record(tmp_path, change, failing):
+    m = _map(tmp_path, change)
+    for k, path in enumerate(RECORDS):
+        s = import_record(path, tmp_path / f"bag{k}", m)
+        failed = [c["name"] for c in s["checks"] if not c["passed"]]
+        assert failed and all(failing in n for n in failed), (path.name, s["checks"])
+
+
+def test_wrong_declaration_exits_nonzero_and_prints_fail(tmp_path):
+    m = _map(tmp_path, lambda m: m.update(frame="body"))
+    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", "import", str(RECORDS[0]),
+                        "--map", str(m), "-o", str(tmp_path / "bag")], capture_output=True,
+                       text=True, cwd=ROOT, timeout=600)
+    assert p.returncode == 1 and ": FAIL" in p.stdout, p.stdout + p.stderr
+    assert (tmp_path / "bag").exists()          # written: the checks say what is wrong
+
+
+def test_topics_agree_with_the_csv_computed_here(tmp_path):
+    d = _csv(RECORDS[0])
+    import_record(RECORDS[0], tmp_path / "bag", MAP)
+    bag = bagio.read_bag(tmp_path / "bag")
+    dt = 5e-4
+    for topic, seg in (("/chest/imu", "t1"), ("/head/imu", "head")):
+        imu = bag.get(topic).values
+        beta = np.radians(d[f"{seg}_y_rot_deg"])
+        # at rest (the CSV's first row is all 0): upright, specific force 1 G up
+        assert imu["lin"][0] == pytest.approx([0.0, 0.0, G], abs=1e-12)
+        # back to sled axes by the measured angle, gravity taken out: the CSV's accelerations
+        c, s = np.cos(beta), np.sin(beta)
+        fx, fz = imu["lin"][:, 0], imu["lin"][:, 2]
+        ax, az = fx * c + fz * s, -fx * s + fz * c - G
+        assert ax == pytest.approx(d[f"{seg}_x_accel_g"] * G, abs=1e-9)
+        assert az == pytest.approx(d[f"{seg}_z_accel_g"] * G, abs=1e-9)
+        assert np.all(imu["lin"][:, 1] == 0.0)
+        # orientation: the measured pitch about y
+        q = imu["quat"]
+        assert np.all(q[:, [0, 2]] == 0.0)
+        assert 2 * np.arctan2(q[:, 1], q[:, 3]) == pytest.approx(beta, abs=1e-12)
+    # drive pitch rate: central difference of the T1 angle
+    beta = np.radians(d["t1_y_rot_deg"])
+    rate = bag.get("/chest/imu").values["ang"]
+    assert rate[1:-1, 1] == pytest.approx((beta[2:] - beta[:-2]) / (2 * dt), abs=1e-9)
+    assert np.all(rate[:, [0, 2]] == 0.0)
+    # head pitch rate: from rest, its integral reproduces the angle within the check's limit
+    w = bag.get("/head/imu").values["ang"][:, 1]
+    alpha = d["head_y_rot_accel_rad_s2"]
+    assert np.diff(w) == pytest.approx(0.5 * (alpha[1:] + alpha[:-1]) * dt, abs=1e-9)
+    theta = np.concatenate([[0.0], np.cumsum(0.5 * (w[1:] + w[:-1]) * dt)])
+    limit = json.loads(bag.meta("checks"))[0]["limit"]
+    assert np.degrees(np.abs(theta - np.radians(d["head_y_rot_deg"]))).max() < limit
+
+
+def test_rotation_is_the_models():
+    for phi in (-0.7, 0.0, 0.3, 1.4):
+        assert to_body(np.array([phi]), np.array([1.3]), np.array([-0.4])) == \
+            pytest.approx(model_to_body(phi, 1.3, -0.4), abs=1e-15)
+    # positive pitch tips +z toward +x (flexion): pitched 90°, body +z lies along seat +x
+    x, z = to_body(np.pi / 2, 1.0, 0.0)
+    assert (x, z) == pytest.approx((0.0, 1.0), abs=1e-15)
+
+
+def test_body_frame_declared_accelerations_are_not_rotated(tmp_path):
+    d = _csv(RECORDS[0])
+    s = import_record(RECORDS[0], tmp_path / "bag", _map(tmp_path, lambda m: m.update(
+        frame="body")))
+    lin = bagio.read_bag(tmp_path / "bag").get("/chest/imu").values["lin"]
+    beta = np.radians(d["t1_y_rot_deg"])       # gravity removed: added in the body frame
+    assert lin[:, 0] == pytest.approx(d["t1_x_accel_g"] * G - G * np.sin(beta), abs=1e-9)
+    assert lin[:, 2] == pytest.approx(d["t1_z_accel_g"] * G + G * np.cos(beta), abs=1e-9)
+    assert not all(c["passed"] for c in s["checks"])
+
+
+def test_per_channel_gravity_included(tmp_path):
+    """gravity is map-level with a per-channel override: a T1 z declared gravity included is
+    taken as specific force (no 1 G added)."""
+    def change(m):
+        for c in m["channels"]:
+            if c["source"] == "t1_z_accel_g":
+                c["gravity"] = "included"
+    import_record(RECORDS[0], tmp_path / "bag", _map(tmp_path, change))
+    lin = bagio.read_bag(tmp_path / "bag").get("/chest/imu").values["lin"]
+    assert lin[0] == pytest.approx([0.0, 0.0, 0.0], abs=1e-12)
+
+
+@pytest.mark.parametrize("change, says", [
+    (lambda m: m.pop("frame"), r"channels\[0\] \(t1_x_accel_g\): frame not declared"),
+    (lambda m: m.update(frame="sensor"), r"frame 'sensor'"),
+    (lambda m: m.pop("gravity"), r"gravity not declared"),
+    (lambda m: m["channels"][2].update(unit="mm"), r"channels\[2\] \(t1_y_rot_deg\) unit: 'mm'"),
+    (lambda m: m["channels"][0].update(unit="furlong"), r"channels\[0\].*unit.*furlong"),
+    (lambda m: m["channels"][7].update(unit="rad/s"), r"not a unit of angular_acceleration"),
+    (lambda m: m["channels"][3].update(unit="g"), r"channels\[3\].*displacement"),
+    (lambda m: m["channels"][0].update(kind="velocity"), r"kind 'velocity'"),
+    (lambda m: m["channels"][2].update(axis="x"), r"axis 'x' for angle"),
+    (lambda m: m["channels"][9].update(relative_to="/seat/imu"), r"relative_to /seat/imu"),
+    (lambda m: m.update(drive_topic="/head/imu"), r"drive_topic '/head/imu'"),
+    (lambda m: m["channels"][0].update(colour="red"), r"unknown key\(s\) colour"),
+])
+def test_bad_declarations_are_one_line_errors_naming_the_key(tmp_path, change, says):
+    with pytest.raises(UserError, match=says) as e:
+        import_record(RECORDS[0], tmp_path / "bag", _map(tmp_path, change))
+    assert "\n" not in str(e.value)
