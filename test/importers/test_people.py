@@ -172,3 +172,18 @@ def test_bad_declarations_are_one_line_errors_naming_the_key(tmp_path, change, s
     with pytest.raises(UserError, match=says) as e:
         import_record(RECORDS[0], tmp_path / "bag", _map(tmp_path, change))
     assert "\n" not in str(e.value)
+
+
+SECTION = "Records of people: frames, angles and checks"
+
+
+@pytest.mark.readme("atb-neck import")
+@pytest.mark.quotes(SECTION)
+def test_docs_section_runs_as_quoted(tmp_path):
+    from test import docs
+    (tmp_path / "bags").mkdir()                  # outputs stay out of the tree
+    cmds = docs.section_commands(SECTION)
+    assert cmds == ["atb-neck import data/nbdl/15g/nbdl_15g_1635.csv --map "
+                    "config/import/nbdl.yaml -o bags/nbdl_1635"]
+    out = docs.run_atb_neck(cmds, tmp_path, links=("config", "data"))
+    docs.check_quoted(docs.quoted_blocks(SECTION)[0], out[0])
