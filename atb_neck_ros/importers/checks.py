@@ -31,6 +31,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..analysis.filters import cfc_filter
+from .conventions import cumtrapz
 
 CFC_INTEGRATE = 180.0
 GAIN_TOLERANCE = 1.0 - 10.0 ** (-1.0 / 20.0)
@@ -44,8 +45,7 @@ def double_integral(a, dt: float, rule: str = "trapezoid") -> np.ndarray:
     if rule == "rectangle":
         v = np.concatenate([[0.0], np.cumsum(a[:-1]) * dt])
         return np.concatenate([[0.0], np.cumsum(v[:-1]) * dt])
-    v = np.concatenate([[0.0], np.cumsum(0.5 * (a[1:] + a[:-1]) * dt)])
-    return np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * dt)])
+    return cumtrapz(cumtrapz(a, dt), dt)
 
 
 def quiet_samples(accelerations, g: float) -> int:

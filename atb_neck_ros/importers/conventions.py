@@ -136,6 +136,13 @@ def gravity_in_frame(pitch_rad) -> np.ndarray:
     return np.stack([-G * np.sin(phi), np.zeros_like(phi), G * np.cos(phi)], axis=-1)
 
 
+def cumtrapz(y, dt: float) -> np.ndarray:
+    """Cumulative trapezoid integral of uniformly sampled ``y``, 0 at the first sample (from
+    rest)."""
+    y = np.asarray(y, float)
+    return np.concatenate([[0.0], np.cumsum(0.5 * (y[1:] + y[:-1]) * dt)])
+
+
 # --- rate -----------------------------------------------------------------------------------
 
 def resample_uniform(t0: float, rate_in: float, x: np.ndarray, rate_out: float):

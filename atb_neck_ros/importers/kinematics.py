@@ -35,14 +35,19 @@ import json
 
 import numpy as np
 
+from ..analysis.unmeasured import MARK
 from ..errors import UserError
+from ..model import G
+from . import checks as ck
 from . import conventions as cv
+from .record import FRAMES, common_span, rate_of, time_zero_entries
 
 KINDS = ("acceleration", "angle", "angular_acceleration", "displacement")
 IMU_TOPICS = ("/seat/imu", "/chest/imu", "/head/imu")
-FRAMES = ("fixed", "body")
+AXES_FRAMES = ("fixed", "body")
 GRAVITY = ("removed", "included")
-ANGLE_UNITS = {"deg": np.pi / 180.0, "rad": 1.0}
+ANGLE_UNITS = {"deg": np.pi / 180.0, "degree": np.pi / 180.0, "degrees": np.pi / 180.0,
+               "°": np.pi / 180.0, "rad": 1.0, "radian": 1.0, "radians": 1.0}
 ALPHA_UNITS = {"rad/s²": 1.0, "rad/s^2": 1.0, "rad/s2": 1.0,
                "deg/s²": np.pi / 180.0, "deg/s^2": np.pi / 180.0, "deg/s2": np.pi / 180.0}
 FIELD_OF = {"acceleration": "linear_acceleration", "displacement": "point"}
@@ -79,9 +84,12 @@ def _entry(e, k: int, mapping: dict, record, gravity_cli) -> dict:
     out = {"source": str(e["source"]), "topic": topic, "kind": kind, "axis": axis,
            "unit": str(e["unit"]), "sign": float(e.get("sign", 1.0)), "where": where}
     if kind == "acceleration":
-        out["frame"] = _pick(e, mapping, "frame", FRAMES, where)
+        out["frame"] = _pick(e, mapping, "frame", AXES_FRAMES, where)
         g_cli = gravity_cli if gravity_cli in GRAVITY else None
         out["gravity"] = _pick(e, mapping, "gravity", GRAVITY, where, g_cli)
+        if g_cli and out["gravity"] != g_cli:
+            raise UserError(f"{where}: gravity {out['gravity']} declared in the map, "
+                            f"--gravity {g_cli} given: drop one")
     if kind == "displacement":
         out["relative_to"] = _pick(e, mapping, "relative_to", (SLED, *IMU_TOPICS), where, SLED)
     unknown = set(e) - {"source", "topic", "kind", "axis", "unit", "sign", "frame", "gravity",
@@ -150,11 +158,11 @@ def segment(entries: list, topic: str, t: np.ndarray) -> dict:
     notes = []
     alpha = own.get(("angular_acceleration", "y"))
     angle = own.get(("angle", "y"))
-    w = None if alpha is None else cumtrapz(alpha["grid"], dt)
+    w = None if alpha is None else cv.cumtrapz(alpha["grid"], dt)
     if angle is not None:
         theta = angle["grid"]
     elif w is not None:
-        theta = cumtrapz(w, dt)
+        theta = cv.cumtrapz(w, dt)
         notes.append(f"{topic} pitch: the double integral of {alpha['source']} (no angle)")
     else:
         theta = np.zeros(n)
@@ -173,7 +181,7 @@ def segment(entries: list, topic: str, t: np.ndarray) -> dict:
 def specific_force(accs: dict, theta: np.ndarray, n: int):
     """(fixed-axes, body-frame) specific force N×3 from a segment's declared accelerations."""
     f = {}
-    for frame in FRAMES:
+    for frame in AXES_FRAMES:
         v = np.zeros((n, 3))
         for a, e in accs.items():
             if e["frame"] == frame:
@@ -194,12 +202,6 @@ def to_body(phi, x, z):
     on arrays: (x cos φ − z sin φ, x sin φ + z cos φ)."""
     c, s = np.cos(phi), np.sin(phi)
     return x * c - z * s, x * s + z * c
-
-
-def cumtrapz(y, dt: float) -> np.ndarray:
-    """Cumulative trapezoid integral from 0 at the first sample (from rest)."""
-    y = np.asarray(y, float)
-    return np.concatenate([[0.0], np.cumsum(0.5 * (y[1:] + y[:-1]) * dt)])
 
 
 def unmeasured(topic: str, seg: dict) -> list:
@@ -225,12 +227,11 @@ HEAD_POINT_NOTE = ("note: the record cannot tell whether the head acceleration i
 
 def on_grid(record, entries: list, rate_hz: float | None, drive: str):
     """One uniform grid over the channels' common span; each entry gets ``grid`` values."""
-    from .pipeline import _common_span, _rate
     chans = {e["source"]: record.channel(e["source"]) for e in entries}
-    rates = {n: _rate(c) for n, c in chans.items()}
+    rates = {n: rate_of(c) for n, c in chans.items()}
     src = next(e["source"] for e in entries if e["topic"] == drive and e["kind"] == "acceleration")
     rate = float(rate_hz) if rate_hz else rates[src]
-    t0, t1 = _common_span(record, chans)
+    t0, t1 = common_span(record, chans)
     tg = t0 + np.arange(int(np.floor((t1 - t0) * rate + 1e-6)) + 1) / rate
     for e in entries:
         tc, yc = cv.resample_uniform(float(chans[e["source"]].t[0]), rates[e["source"]],
@@ -245,10 +246,6 @@ def on_grid(record, entries: list, rate_hz: float | None, drive: str):
 
 def build(record, mapping: dict, gravity_cli: str, rate_hz, time_zero_s):
     """A kinematic record → (t, imus for ``bagio.write_sensor_bag``, custom_data, checks)."""
-    from ..analysis.unmeasured import MARK
-    from ..model import G
-    from . import checks as ck
-    from .pipeline import FRAMES as TOPIC_FRAMES, time_zero_entries
     entries, drive = parse(mapping, record, gravity_cli)
     tg, rate, drive_src, decisions = on_grid(record, entries, rate_hz, drive)
     decisions = list(record.notes) + decisions
@@ -280,6 +277,6 @@ def build(record, mapping: dict, gravity_cli: str, rate_hz, time_zero_s):
     custom["checks"] = json.dumps([{k: c[k] for k in ("name", "value", "limit", "passed",
                                                        "unit")} for c in found])
     t = tg - tg[0]
-    imus = {tp: (t, s["lin"], np.c_[0 * t, s["rate"], 0 * t], TOPIC_FRAMES[tp], s["quat"])
+    imus = {tp: (t, s["lin"], np.c_[0 * t, s["rate"], 0 * t], FRAMES[tp], s["quat"])
             for tp, s in segs.items()}
     return t, imus, custom, found

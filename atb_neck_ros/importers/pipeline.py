@@ -16,7 +16,9 @@ Map (YAML)::
       - {source: head_q, topic: /head/imu, field: angular_velocity.y, unit: deg/s, sign: -1}
 
 ``sign`` multiplies the source value before the axes conversion; ``unit`` is needed where
-the source does not state one (CSV).
+the source does not state one (CSV). A map whose channels carry ``kind`` (acceleration along
+fixed or body axes, angle, angular acceleration, displacement) is a kinematic map: see
+:mod:`.kinematics` and its checks, :mod:`.checks`.
 """
 
 from __future__ import annotations
@@ -32,16 +34,13 @@ from ..messages import INPUT_TOPICS
 from ..analysis.unmeasured import MARK as UNMEASURED
 from ..model import G
 from . import conventions as cv
-from .record import Record
+from . import kinematics
+from .record import FRAMES, Record, common_span, rate_of, time_zero_entries
 
 FIELDS = {"sensor_msgs/msg/Imu": ("linear_acceleration", "angular_velocity"),
           "geometry_msgs/msg/PointStamped": ("point",)}
 DRIVES = ("/seat/imu", "/chest/imu")          # a drive is one of these, linear_acceleration.z
 VERTICAL = DRIVES                             # non-rotating bodies: gravity is along their z
-FRAMES = {"/seat/imu": "seat", "/chest/imu": "chest", "/head/imu": "head",
-          "/head/position": "seat", "/chest/position": "seat"}
-UNIFORM_JITTER = 0.01    # sample intervals within 1 % of their median count as uniform
-MIN_OVERLAP = 0.9        # channels must share this fraction of the longest one's duration
 IMPACT_G = 2.0           # without a time zero, pre-impact ends where |drive z| first exceeds it
 
 
@@ -122,27 +121,33 @@ def _entries(mapping: dict | None, record: Record) -> tuple[list, str]:
     return out, desc
 
 
-def _rate(ch) -> float:
-    dt = np.diff(ch.t)
-    if len(dt) < 1 or not np.all(dt > 0):
-        raise UserError(f"{ch.name}: time axis is not increasing ({ch.describe()})")
-    med = float(np.median(dt))
-    if np.max(np.abs(dt - med)) > UNIFORM_JITTER * med:
-        raise UserError(f"{ch.name}: non-uniform sampling (intervals {dt.min() * 1e3:.4g}.."
-                        f"{dt.max() * 1e3:.4g} ms)")
-    return float(f"{1.0 / med:.6g}")
-
-
-def _common_span(record, chans):
-    starts = {n: float(c.t[0]) for n, c in chans.items()}
-    ends = {n: float(c.t[-1]) for n, c in chans.items()}
-    t0, t1 = max(starts.values()), min(ends.values())
-    longest = max(ends[n] - starts[n] for n in chans)
-    if t1 - t0 < MIN_OVERLAP * longest:
-        found = "; ".join(c.describe() for c in chans.values())
-        raise UserError(f"{record.source}: channels of incompatible lengths (they share "
-                        f"{max(t1 - t0, 0.0):.4f} s of the longest {longest:.4f} s): {found}")
-    return t0, t1
+def _apply_gravity(topics: dict, source: str, n: int, rate: float) -> str:
+    """With gravity removed in the source, add it back (non-rotating bodies along +z, the head
+    in its frame by its integrated pitch); returns what was done."""
+    if source == "removed":
+        lifted = [name for name in VERTICAL if name in topics
+                  and "linear_acceleration.z" in topics[name]["measured"]]
+        action = (f"added 1 G along the seat frame's +z "
+                  f"({', '.join(FRAMES[name] for name in lifted)})")
+        for name in lifted:
+            topics[name]["linear_acceleration"][:, 2] += G
+        if "/head/imu" in topics and "linear_acceleration" in topics["/head/imu"]:
+            head = topics["/head/imu"]
+            phi = np.zeros(n)
+            if "angular_velocity.y" in head["measured"]:
+                w = head["angular_velocity"][:, 1]
+                phi = cv.cumtrapz(w, 1.0 / rate)
+                action += (f"; head: gravity rotated into the head frame by its integrated "
+                           f"pitch (upright at the first sample; max {np.degrees(np.abs(phi)).max():.2f} deg)")
+            else:
+                action += "; head: along its +z (no head pitch rate to rotate it)"
+            grav = cv.gravity_in_frame(phi)
+            for k, a in enumerate("xyz"):
+                if f"linear_acceleration.{a}" in head["measured"]:
+                    head["linear_acceleration"][:, k] += grav[:, k]
+    else:
+        action = "kept (the record is specific force)"
+    return action
 
 
 def build_topics(record: Record, entries: list, axes: str, rate_hz: float | None,
@@ -164,12 +169,12 @@ def build_topics(record: Record, entries: list, axes: str, rate_hz: float | None
                         f"{', '.join(sorted(record.channels)[:30])}")
     drive = next((e for e in drives if e["topic"] == "/seat/imu"), drives[0])
     chans = {e["source"]: record.channel(e["source"]) for e in entries}
-    rates = {n: _rate(c) for n, c in chans.items()}
+    rates = {n: rate_of(c) for n, c in chans.items()}
     rate = float(rate_hz) if rate_hz else rates[drive["source"]]
     if len(set(rates.values())) > 1 or rate not in rates.values():
         decisions.append("resampled to %g Hz (anti-aliased polyphase FIR) from %s" % (
             rate, ", ".join(f"{n} {r:g} Hz" for n, r in rates.items() if r != rate)))
-    t_start, t_end = _common_span(record, chans)
+    t_start, t_end = common_span(record, chans)
     n = int(np.floor((t_end - t_start) * rate + 1e-6)) + 1
     tg = t_start + np.arange(n) / rate
     topics = {}
@@ -206,29 +211,7 @@ def build_topics(record: Record, entries: list, axes: str, rate_hz: float | None
     vertical = {f"{name} z": topics[name]["linear_acceleration"][pre, 2] / G for name in VERTICAL
                 if name in topics and "linear_acceleration.z" in topics[name]["measured"]}
     g = cv.decide_gravity(vertical, gravity)
-    if g.source == "removed":
-        lifted = [name for name in VERTICAL if name in topics
-                  and "linear_acceleration.z" in topics[name]["measured"]]
-        action = (f"added 1 G along the seat frame's +z "
-                  f"({', '.join(FRAMES[name] for name in lifted)})")
-        for name in lifted:
-            topics[name]["linear_acceleration"][:, 2] += G
-        if "/head/imu" in topics and "linear_acceleration" in topics["/head/imu"]:
-            head = topics["/head/imu"]
-            phi = np.zeros(n)
-            if "angular_velocity.y" in head["measured"]:
-                w = head["angular_velocity"][:, 1]
-                phi = np.concatenate([[0.0], np.cumsum(0.5 * (w[1:] + w[:-1]) / rate)])
-                action += (f"; head: gravity rotated into the head frame by its integrated "
-                           f"pitch (upright at the first sample; max {np.degrees(np.abs(phi)).max():.2f} deg)")
-            else:
-                action += "; head: along its +z (no head pitch rate to rotate it)"
-            grav = cv.gravity_in_frame(phi)
-            for k, a in enumerate("xyz"):
-                if f"linear_acceleration.{a}" in head["measured"]:
-                    head["linear_acceleration"][:, k] += grav[:, k]
-    else:
-        action = "kept (the record is specific force)"
+    action = _apply_gravity(topics, g.source, n, rate)
     decisions.append(f"gravity {g.source} in the source: {action}")
     custom = {"gravity": g.source, "gravity_action": action, "gravity_reason": g.reason,
               "axes": axes, "rate_hz": f"{rate:g}", "drive_channel": drive["source"]}
@@ -237,17 +220,6 @@ def build_topics(record: Record, entries: list, axes: str, rate_hz: float | None
     custom[UNMEASURED] = json.dumps(unmeasured)
     custom["decisions"] = json.dumps(decisions)
     return tg - t_start, topics, custom
-
-
-def time_zero_entries(time_zero_s, t_start: float, t_end: float, decisions: list) -> dict:
-    """custom_data ``test_time_zero_ns`` if test time zero lies in the common span (else a
-    decision saying it does not)."""
-    if time_zero_s is not None and t_start <= time_zero_s <= t_end:
-        return {"test_time_zero_ns": str(int(round((time_zero_s - t_start) * 1e9)))}
-    if time_zero_s is not None:
-        decisions.append(f"test time zero {time_zero_s:.4f} s lies outside the common span "
-                         f"{t_start:.4f}..{t_end:.4f} s: not recorded")
-    return {}
 
 
 def import_record(src, out, map_path=None, gravity: str = "auto",
@@ -263,7 +235,6 @@ def import_record(src, out, map_path=None, gravity: str = "auto",
     tz = (mapping or {}).get("time_zero_s")
     tz_note = "from the map" if tz is not None else record.time_zero_note
     tz = float(tz) if tz is not None else record.time_zero_s
-    from . import kinematics
     if kinematics.is_kinematic(mapping):
         t, imus, custom, checks = kinematics.build(record, mapping, gravity, rate_hz, tz)
         custom = {"source": str(src), "format": fmt, "map": mapping["_path"], **custom}

@@ -9,6 +9,11 @@ import numpy as np
 
 from ..errors import UserError
 
+FRAMES = {"/seat/imu": "seat", "/chest/imu": "chest", "/head/imu": "head",
+          "/head/position": "seat", "/chest/position": "seat"}     # header.frame_id per topic
+UNIFORM_JITTER = 0.01    # sample intervals within 1 % of their median count as uniform
+MIN_OVERLAP = 0.9        # channels must share this fraction of the longest one's duration
+
 
 @dataclass
 class SourceChannel:
@@ -68,3 +73,39 @@ def uniform_axis(name: str, t0: float, dt: float, n: int) -> np.ndarray:
     if not (dt > 0):
         raise UserError(f"{name}: sampling interval {dt!r} s is not positive")
     return t0 + dt * np.arange(n)
+
+
+def rate_of(ch) -> float:
+    """A channel's uniform sample rate (Hz, 6 digits); refuses a non-uniform time axis."""
+    dt = np.diff(ch.t)
+    if len(dt) < 1 or not np.all(dt > 0):
+        raise UserError(f"{ch.name}: time axis is not increasing ({ch.describe()})")
+    med = float(np.median(dt))
+    if np.max(np.abs(dt - med)) > UNIFORM_JITTER * med:
+        raise UserError(f"{ch.name}: non-uniform sampling (intervals {dt.min() * 1e3:.4g}.."
+                        f"{dt.max() * 1e3:.4g} ms)")
+    return float(f"{1.0 / med:.6g}")
+
+
+def common_span(record, chans):
+    """(start, end) record time all ``chans`` share; refuses channels of incompatible lengths."""
+    starts = {n: float(c.t[0]) for n, c in chans.items()}
+    ends = {n: float(c.t[-1]) for n, c in chans.items()}
+    t0, t1 = max(starts.values()), min(ends.values())
+    longest = max(ends[n] - starts[n] for n in chans)
+    if t1 - t0 < MIN_OVERLAP * longest:
+        found = "; ".join(c.describe() for c in chans.values())
+        raise UserError(f"{record.source}: channels of incompatible lengths (they share "
+                        f"{max(t1 - t0, 0.0):.4f} s of the longest {longest:.4f} s): {found}")
+    return t0, t1
+
+
+def time_zero_entries(time_zero_s, t_start: float, t_end: float, decisions: list) -> dict:
+    """custom_data ``test_time_zero_ns`` if test time zero lies in the common span (else a
+    decision saying it does not)."""
+    if time_zero_s is not None and t_start <= time_zero_s <= t_end:
+        return {"test_time_zero_ns": str(int(round((time_zero_s - t_start) * 1e9)))}
+    if time_zero_s is not None:
+        decisions.append(f"test time zero {time_zero_s:.4f} s lies outside the common span "
+                         f"{t_start:.4f}..{t_end:.4f} s: not recorded")
+    return {}

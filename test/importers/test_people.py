@@ -187,3 +187,12 @@ def test_docs_section_runs_as_quoted(tmp_path):
                     "config/import/nbdl.yaml -o bags/nbdl_1635"]
     out = docs.run_atb_neck(cmds, tmp_path, links=("config", "data"))
     docs.check_quoted(docs.quoted_blocks(SECTION)[0], out[0])
+
+
+def test_gravity_from_the_command_line_only_where_the_map_is_silent(tmp_path):
+    bare = _map(tmp_path, lambda m: m.pop("gravity"))
+    s = import_record(RECORDS[0], tmp_path / "bag", bare, gravity="removed")
+    assert all(c["passed"] for c in s["checks"]) and s["gravity"] == "removed"
+    with pytest.raises(UserError, match=r"gravity removed declared in the map, --gravity "
+                                        r"included given"):
+        import_record(RECORDS[0], tmp_path / "bag2", MAP, gravity="included")
