@@ -196,3 +196,35 @@ def test_gravity_from_the_command_line_only_where_the_map_is_silent(tmp_path):
     with pytest.raises(UserError, match=r"gravity removed declared in the map, --gravity "
                                         r"included given"):
         import_record(RECORDS[0], tmp_path / "bag2", MAP, gravity="included")
+
+
+def test_sae_j211_axes_give_the_same_topics(tmp_path):
+    """The same record written in SAE J211 axes (y right, z down: z and rotations about y
+    negated) and declared so imports to the same topics."""
+    d = _csv(RECORDS[0])
+    flip = [n for n in d.dtype.names if "_z_" in n or "_y_rot" in n]
+    cols = {n: (-d[n] if n in flip else d[n]) for n in d.dtype.names}
+    path = tmp_path / "j211.csv"
+    np.savetxt(path, np.c_[tuple(cols.values())], delimiter=",", header=",".join(cols),
+               comments="", fmt="%.10g")
+    j211 = _map(tmp_path, lambda m: m.update(axes="sae_j211"))
+    a = import_record(path, tmp_path / "j211", j211)
+    b = import_record(RECORDS[0], tmp_path / "rep103", MAP)
+    assert [c["value"] for c in a["checks"]] == pytest.approx([c["value"] for c in b["checks"]])
+    for topic in ("/chest/imu", "/head/imu"):
+        x, y = (bagio.read_bag(tmp_path / n).get(topic).values for n in ("j211", "rep103"))
+        for key in ("lin", "ang", "quat"):
+            assert x[key] == pytest.approx(y[key], abs=1e-9)
+
+
+def test_an_acceleration_offset_is_within_the_limit_it_predicts():
+    """An offset b (here 0.05 G, nothing else) integrates to b·T²/2; the check's offset budget
+    is that, so a record whose only fault is a steady offset passes; one whose target is off
+    by three times as much (1.5·b·T² against a budget of 0.61·b·T²) fails."""
+    from atb_neck_ros.importers.checks import integration_check
+    t = np.arange(600) * 5e-4
+    b = 0.05 * G
+    c = integration_check("offset", np.full_like(t, b), 0 * t, t, 100, 1e3, "mm")
+    assert c["value"] == pytest.approx(b * t[-1] ** 2 / 2 * 1e3, abs=1e-4) and c["passed"]
+    off = integration_check("offset", np.full_like(t, b), -b * t ** 2, t, 100, 1e3, "mm")
+    assert not off["passed"]
