@@ -66,7 +66,9 @@ def _add_import(sub) -> None:
                        "contract topics (SAE J211 axes -> REP-103, SI units, gravity, one rate)",
                        description="Import a lab record. A map (YAML) names channels: "
                        "'axes: sae_j211|rep103', optional 'time_zero_s', 'time_column', "
-                       "'time_unit', and 'channels: [{source, topic, field, unit, sign}]'. "
+                       "'time_unit', and 'channels: [{source, topic, field, unit, sign}]'; a "
+                       "kinematic map's channels carry kind, axis, frame, gravity and "
+                       "relative_to, and the import prints its checks (docs/import.md). "
                        "ISO-MME records import without a map (the channel codes say it).")
     s.add_argument("src", help=".mme file, its directory or zip; .tdms; .csv")
     s.add_argument("-o", "--output", required=True, help="bag directory to write")
