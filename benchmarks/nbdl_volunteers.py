@@ -129,8 +129,48 @@ def table(title, rows):
     return med
 
 
+LABELS = {"head_ax_sled": "head x acceleration, sled axes [G]",
+          "head_az_sled": "head z acceleration, sled axes [G]",
+          "head_alpha": "head angular acceleration [rad/s²]",
+          "head_rotation": "head rotation from the initial posture [deg]"}
+
+
+def figure(recs, models, path) -> None:
+    """Four panels, one per channel: the seven measured (grey), their mean (black) and each
+    model driven by each volunteer's own T1 (coloured; one line per volunteer)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8), sharex=True)
+    preds = {label: [r.predicted(spec) for r in recs] for label, spec in models.items()}
+    for ax, name in zip(axes.flat, NAMES):
+        t_ms = (recs[0].mt - recs[0].mt[0]) * 1e3
+        for k, r in enumerate(recs):
+            ax.plot((r.mt - r.mt[0]) * 1e3, r.meas[name], color="0.6", lw=0.8,
+                    label="the seven volunteers, measured" if k == 0 else None)
+        mean = np.mean([np.interp(recs[0].mt, r.mt, r.meas[name]) for r in recs], axis=0)
+        ax.plot(t_ms, mean, color="k", lw=2, label="their mean response")
+        for (label, curves), colour in zip(preds.items(), ("tab:red", "tab:blue")):
+            for k, (r, c) in enumerate(zip(recs, curves)):
+                ax.plot((r.t - r.t[0]) * 1e3, c[name], color=colour, lw=0.8, alpha=0.7,
+                        label=f"{label}, each driven by its own T1" if k == 0 else None)
+        ax.axvspan(0, record_frame.WINDOW[0] * 1e3, color="0.93", zorder=0)
+        ax.axvspan(record_frame.WINDOW[1] * 1e3, 300, color="0.93", zorder=0)
+        ax.set_title(LABELS[name], fontsize=10)
+        ax.set_xlim(0, 300)
+    for ax in axes[1]:
+        ax.set_xlabel("time from the record's zero [ms] (shaded: outside the rated window)")
+    axes[0, 0].legend(fontsize=8, loc="lower left")
+    fig.suptitle("NBDL 15 G frontal sled tests, seven volunteers (NHTSA database values)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--figure", metavar="PNG", help="draw the seven (measured, the thesis "
+                    "model, the typical model, each driven by the volunteer's own T1)")
     ap.add_argument("--write-typical", metavar="YAML", help="write the median of the seven "
                     "fits as a params file (the shipped one: config/nbdl_typical.yaml)")
     a = ap.parse_args(argv)
@@ -167,6 +207,8 @@ def main(argv=None) -> int:
         mean_ref.append((r.name, r.ratings(mean, r.mt)))
     table("leave one out: the typical model of the other six", loso)
     table("reference: the mean response of the other six", mean_ref)
+    if a.figure:
+        figure(recs, {"thesis model (iii)": thesis, "typical model": base}, a.figure)
     if a.write_typical:
         spec = spec_of(base, np.median(xs, axis=0))
         config.dump(cfg.with_spec(spec), a.write_typical,
