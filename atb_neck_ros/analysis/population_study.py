@@ -171,13 +171,16 @@ def anthropometry_doc(sf, ids) -> dict | None:
                         "min": float(np.exp(L[:, 1].min())), "max": float(np.exp(L[:, 1].max()))}}
 
 
-def typical_segments(anthro: dict | None):
+def typical_segments(anthro: dict | None, stated=()):
     """Segments of the typical subject: L7's scaled to the cohort's geometric-mean stature
-    and mass (model/subjects.py's rule), or L7's when the subjects give no sizes."""
+    and mass (model/subjects.py's rule); when the subjects give no sizes, the segments every
+    subject states alike (``stated``: the subjects' segments; a volunteer set sharing one
+    head), else L7's."""
     from ..model import subjects as subjmod
     from ..model.segments import L7
     if anthro is None:
-        return L7
+        stated = list(stated)
+        return stated[0] if stated and all(s == stated[0] for s in stated) else L7
     a = {"height_m": anthro["height_m"]["geometric_mean"],
          "mass_kg": anthro["mass_kg"]["geometric_mean"]}
     return subjmod.derive(a, where="typical subject")[0]

@@ -90,7 +90,8 @@ def cmd_population(a) -> int:
     doc["anthropometry"] = study.anthropometry_doc(sf, ids)
     doc["loso"] = study.loso_doc(lres["results"])
     doc["left_out"] = [{"name": n, "reason": r} for n, r in skipped]
-    typical = study.typical_segments(doc["anthropometry"])
+    typical = study.typical_segments(doc["anthropometry"],
+                                     [sf.subjects[s].segments for s in ids])
     tcfg = study.with_values(cfg, {k: doc["parameters"][k]["mean"] for k in keys}, typical)
     label = "SYNTHETIC cohort: " if synthetic else ""
     config.dump(tcfg, out / "typical.yaml", header=(
@@ -127,8 +128,13 @@ def _write_subjects_csv(path, sf, ids, doc, keys, units):
                        + [f"{v:.6g}" for k in keys for v in (s[k]["value"], s[k]["sigma"])])
 
 
-def _short(key):
-    return key.rsplit(".", 1)[1]
+def _short(key, keys=()):
+    """The parameter's name, or effect.parameter where another key shares the name (two
+    pitch joints' S1)."""
+    name = key.rsplit(".", 1)[1]
+    if sum(k.rsplit(".", 1)[1] == name for k in keys) > 1:
+        return ".".join(key.split(".")[-2:])
+    return name
 
 
 def estimates_figure(doc, keys, units):
@@ -154,7 +160,7 @@ def estimates_figure(doc, keys, units):
                    label="typical value's 95 % interval")
         ax.errorbar(x, v, yerr=e, fmt="o", color="k", ms=4, capsize=2, label="subject ± 2σ")
         ax.set_xticks(x, ids, rotation=90, fontsize=7)
-        ax.set_title(f"{_short(k)} ({units[k]})", fontsize=9)
+        ax.set_title(f"{_short(k, keys)} ({units[k]})", fontsize=9)
     axes[0][0].legend(fontsize=6, loc="best")
     fig.suptitle(f"Subject estimates over the population band{tag}", fontsize=10)
     fig.tight_layout()
@@ -217,7 +223,7 @@ def _print_summary(doc, keys, units):
         print(line)
     corr = doc["correlation"]
     pairs = [(a, b) for i, a in enumerate(keys) for b in keys[i + 1:]]
-    txt = ", ".join(f"{_short(a)}–{_short(b)} "
+    txt = ", ".join(f"{_short(a, keys)}–{_short(b, keys)} "
                     + ("n/a" if corr[a][b]["r"] is None else
                        f"{corr[a][b]['r']:+.2f} [{corr[a][b]['ci95'][0]:+.2f}, "
                        f"{corr[a][b]['ci95'][1]:+.2f}]") for a, b in pairs)

@@ -133,3 +133,11 @@ def test_envelope_limit_text_names_the_cause():
     assert cli.l7_limit_text(_subject_limit(None, "dri"), 0.5) == \
         "none: even the lightest helmet (+0.50 kg) fails, on seat pulse DRI"
     assert cli.l7_limit_text(_subject_limit(1.2, "nij"), 0.5) == "1.20 kg, limited by peak Nij"
+
+
+def test_parameter_labels_name_the_effect_where_two_share_a_name():
+    """Two pitch joints' S1 read 'S1–S1' in the correlation line: each must say its joint."""
+    from atb_neck_ros.cli.population import _short
+    keys = ["effects.neck_pitch.S1", "effects.head_pitch.S1", "effects.slip_joint.k1"]
+    assert [_short(k, keys) for k in keys] == ["neck_pitch.S1", "head_pitch.S1", "k1"]
+    assert _short("effects.slip_joint.k1") == "k1"
