@@ -31,6 +31,7 @@ from .effects.slip_hardening import law as hardening_law
 from .effects.slip_joint import law as slip_law
 from .effects.slip_quadratic_damping import law as damping_law
 from .equilibrium import full_coordinates, static_equilibrium, tolerance
+from .segments import G
 
 # The library effects this kernel implements, by identity (a plugin reusing a name is not one)
 KNOWN = {m.EFFECT.name: m.EFFECT for m in (
@@ -429,8 +430,8 @@ def warm() -> bool:
         return False
     model = build(ModelSpec({name: eff.typical() for name, eff in KNOWN.items()}))
     t = np.arange(3) * 1e-3
-    f = np.tile([0.0, 0.0, 9.80665], (3, 1))
-    x0, t_on = initial_state(model, 0.0, 0.0, 0.0, 9.80665)
+    f = np.tile([0.0, 0.0, G], (3, 1))
+    x0, t_on = initial_state(model, 0.0, 0.0, 0.0, G)
     run(model, t, f, x0, t_on)
     st = Stepper(model)
     for tk, fk in zip(t.tolist(), f.tolist()):
