@@ -52,9 +52,10 @@ def curves(t, fx, fz, pitch, rate) -> dict:
             "head_alpha": np.gradient(rate, t), "head_rotation": np.degrees(pitch - pitch[0])}
 
 
-def scores(run, measured_topic: str = "/head/imu", window=WINDOW) -> dict | None:
-    """ISO/TS 18571 of the model against the record on the four channels, or None when the
-    record does not measure the head's orientation."""
+def resampled(run, measured_topic: str = "/head/imu", window=WINDOW):
+    """(t s, measured, predicted) of the four curves at ``RATE`` over ``window`` from the
+    record's first sample, or None when the record does not measure the head's orientation
+    or ends inside the window."""
     m = run.bag.series.get(measured_topic)
     if m is None or not has_orientation(m):
         return None
@@ -65,12 +66,22 @@ def scores(run, measured_topic: str = "/head/imu", window=WINDOW) -> dict | None
     t0 = float(min(m.t[0], res.t[0]))
     tt = t0 + np.arange(window[0], window[1], 1.0 / RATE)
     if tt[-1] > min(m.t[-1], res.t[-1]):
-        return None                                  # the record ends inside the window
+        return None
+    return (tt - t0, {k: np.interp(tt, m.t, v) for k, v in meas.items()},
+            {k: np.interp(tt, res.t, v) for k, v in pred.items()})
+
+
+def scores(run, measured_topic: str = "/head/imu", window=WINDOW) -> dict | None:
+    """ISO/TS 18571 of the model against the record on the four channels (:func:`resampled`),
+    or None where that is None."""
+    got = resampled(run, measured_topic, window)
+    if got is None:
+        return None
+    _, meas, pred = got
     out = {}
     for name, unit in CHANNELS.items():
-        r = iso18571(np.interp(tt, m.t, meas[name]), np.interp(tt, res.t, pred[name]),
-                     dt=1.0 / RATE)
-        out[name] = {"unit": unit, "iso18571": r}
+        out[name] = {"unit": unit,
+                     "iso18571": iso18571(meas[name], pred[name], dt=1.0 / RATE)}
     return {"window_ms": [window[0] * 1e3, window[1] * 1e3],
             "time_zero": "the record's first sample", "filter": "none (as recorded)",
             "channels": out}

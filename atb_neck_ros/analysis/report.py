@@ -2,20 +2,20 @@
 
 from __future__ import annotations
 
-import base64
 import html
-import io
 from pathlib import Path
 
 import numpy as np
 
 from ..model import G
 from .channels import channels, display
+from .figure_html import png_img
 from .compare import compare
 from .diagnosis import diagnose, verdict_words
 from .numbers import explained_words
 from .filters import DEFAULT_CFC, cfc_filter
 from .report_motion import side_view_html
+from .report_record_frame import record_frame_html
 
 CSS = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 8px;"
        "color:#222}table{border-collapse:collapse;max-width:100%}td,th{border:1px solid #ccc;"
@@ -40,15 +40,6 @@ DIAGNOSIS_LEGEND = (
     "model leaves). Nij: neck injury criterion (FMVSS 208); DRI: dynamic response index "
     "(seat, limit 18).</p>")
 RANK_CLIP = 100.0            # ΔBIC bars beyond ± this are clipped (the value is printed)
-
-
-def _png(fig) -> str:
-    import matplotlib.pyplot as plt
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
-    plt.close(fig)
-    return ("<img src='data:image/png;base64," + base64.b64encode(buf.getvalue()).decode()
-            + "'/>")
 
 
 def _filter_label(cfc):
@@ -99,7 +90,7 @@ def channel_figure(name, c, windows, ref_label, cfc=DEFAULT_CFC):
 
 def _plot_channels(r, cmp_):
     cfc = cmp_["filter"]["sae_j211_cfc"]
-    return [_png(channel_figure(name, c, cmp_["failure_windows"], r.ref_label, cfc))
+    return [png_img(channel_figure(name, c, cmp_["failure_windows"], r.ref_label, cfc))
             for name, c in channel_curves(r, cfc).items()]
 
 
@@ -123,11 +114,11 @@ def _plot_injury(r):
     axs[2].set_xlabel(f"time from {r.ref_label} [ms]")
     axs[0].set_title(f"injury: {tol.title} (dashed: limits)")
     axs[0].set_xlim(-150, 400)
-    return _png(fig)
+    return png_img(fig)
 
 
 def _plot_ranking(d):
-    return _png(ranking_figure(d)) if d["candidates"] else ""
+    return png_img(ranking_figure(d)) if d["candidates"] else ""
 
 
 def ranking_figure(d):
@@ -222,7 +213,7 @@ def _plot_signature(d):
         ax2.set_title("residual spectrum (Hann)")
         if any(e["views"].values()):
             ax2.legend(fontsize=8)
-        imgs.append(_png(fig) + f"<p>{html.escape(e['hint'])} (hint rests on: "
+        imgs.append(png_img(fig) + f"<p>{html.escape(e['hint'])} (hint rests on: "
                     f"{e['hint_rests_on'] or 'neither view'})</p>")
     return "<h3>What the unexplained residual looks like</h3>" + "".join(imgs)
 
@@ -246,7 +237,7 @@ def _plot_ladder(steps):
     ax.set_xticks(list(x), labels, rotation=15)
     ax.set_ylabel("RMS error / noise floor [–]")
     ax.set_title("the error ladder (residual RMS in units of each channel's noise floor)")
-    return _png(fig)
+    return png_img(fig)
 
 
 def _table(cmp_):
@@ -323,6 +314,8 @@ def write_report(r, out, ladder: bool = False, progress=None, facts=None) -> Pat
     if cmp_["out_of_scope"]:
         parts.append("<p>Out of model scope (not failures): " + "; ".join(
             f"{k}: {html.escape(v)}" for k, v in cmp_["out_of_scope"].items()) + "</p>")
+    if cmp_.get("record_frame"):
+        parts.append(record_frame_html(r, cmp_["record_frame"]))
     parts.append("<h2>Channels</h2>" + "".join(_plot_channels(r, cmp_)))
     parts.append(side_view_html(r, cmp_))              # animated side view (report_motion.py)
     inj = s["injury"]
@@ -403,7 +396,7 @@ def _plot_passes(rows):
     ax.set_ylabel("RMS error / noise σ [1]")
     ax.set_title("error per pass, in units of each channel's noise floor")
     ax.legend(fontsize=8)
-    return _png(fig)
+    return png_img(fig)
 
 
 def _ratio(v) -> str:

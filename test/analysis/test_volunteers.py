@@ -40,6 +40,18 @@ def test_import_and_compare_as_written(tmp_path):
     [quoted] = docs.quoted_blocks("Compare with the typical volunteer")
     start = p.stdout.index("in the record's frames")
     docs.check_quoted(quoted, p.stdout[start:])
+    # the report carries the same four ratings and their curves
+    html_out = tmp_path / "1635.html"
+    p = subprocess.run(ATB + ["report", bag, "--config", "config/nbdl_typical.yaml", "-o",
+                              str(html_out)], cwd=ROOT, capture_output=True, text=True,
+                       timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    page = html_out.read_text()
+    section = page.split("<h2>In the record's frames</h2>", 1)[1].split("<h2>", 1)[0]
+    for line in quoted[3:]:
+        name, _, rating, band = line.split()
+        assert f"<td>{name}</td>" in section and f"<td>{rating}</td><td>{band}</td>" in section
+    assert section.count("<img ") == 1
 
 
 @pytest.mark.readme("python benchmarks/nbdl_volunteers.py")
