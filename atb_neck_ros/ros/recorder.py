@@ -60,17 +60,19 @@ def source_custom(source) -> dict:
 def record(out, topics=None, all_topics=False, log=print, source=None, custom=None):
     """Record until SIGINT/SIGTERM; returns {topic: Gaps} (messages and gaps per topic)."""
     extra = {**source_custom(source), **(custom or {})}
+    state = {"stop": False, "last_msg": time.monotonic(), "dirty": False, "last_log": 0}
+
+    def on_signal(*_):
+        state["stop"] = True
+    # before the node is on the graph: whoever sees it may stop it at once (a SIGINT in
+    # between was a KeyboardInterrupt, exit 130 and a bag not closed)
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
     writer = bagio.BagWriter(out, extra, atomic=False)     # refuses an existing path
     node = rclpy.create_node("atb_neck_recorder")
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     subs, counts, stamps, logs, last_diag = {}, {}, {}, {}, []
-    state = {"stop": False, "last_msg": time.monotonic(), "dirty": False, "last_log": 0}
-
-    def on_signal(*_):
-        state["stop"] = True
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
 
     def discover():
         for name, types in node.get_topic_names_and_types():
