@@ -6,8 +6,8 @@ volunteer, the typical volunteer, and leave-one-subject-out, timed as a user wai
 Prints, per volunteer and as medians, ISO/TS 18571 ratings (50–250 ms of the record) on the
 four channels the records measure (analysis/record_frame.py): the thesis's model (iii) driven
 by the rotating T1, the shipped typical model, each volunteer's own fit, and the typical model
-of the other six (its parameters the median of their fits) against the reference a model must
-beat: the mean response of the other six.
+of the other six (one parameter set fitted to the six together) against the reference a model
+must beat: the mean response of the other six.
 
 The fit: bounded least squares (scipy) of the slip joint, both pitch joints (S1, V1, the stop
 S2 beyond S5, the neutral angle θ0), the neck length (a factor on the C7–T1 → OC and → neck CG
@@ -20,6 +20,7 @@ noise floor that a model this far from the data never reaches.
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 import tempfile
@@ -53,6 +54,11 @@ FITTED = (("neck_pitch", "S1", 0, 500), ("neck_pitch", "V1", 0, 20), ("neck_pitc
           ("slip_joint", "k1", 1e3, 1e5), ("slip_joint", "c1", 0, 3000),
           ("segments", "neck_length", 0.7, 1.4), ("segments", "cg_x", -0.02, 0.06),
           ("segments", "cg_z", 0.0, 0.08))
+# where each volunteer's own fit starts (not the shipped typical model, so that re-deriving it
+# does not start from itself): L7's geometry, GEBOD's stops (S2, S5) and damping V1 with a
+# soft spring S1 = 20 N·m/rad, the thesis's slip joint (k1 8756.34 N/m, c1 262.690 N·s/m)
+START = np.array([20.0, 0.647362, 1854.54, 0.436332, 0.0, 20.0, 0.647362, 1854.54, 0.436332,
+                  0.0, 8756.34, 262.690, 1.0, *L7.oc_to_head_cg])
 
 
 class Record:
@@ -104,19 +110,34 @@ def spec_of(base, x) -> ModelSpec:
     return ModelSpec(eff, base.onset_threshold, base.max_step, seg)
 
 
-def fit(rec, base) -> np.ndarray:
-    def residual(x):
-        try:
-            p = rec.predicted(spec_of(base, x))
-        except Exception:                 # a parameter set the model refuses: far away
-            return np.full(4 * rec.sel.sum(), 10.0)
-        r = np.concatenate([(np.interp(rec.mt[rec.sel], rec.t, p[k]) - rec.meas[k][rec.sel])
-                            / rec.scale[k] for k in NAMES])
-        return np.where(np.isfinite(r), r, 10.0)
+def residual(rec, spec) -> np.ndarray:
+    """The four record-frame curves' misfit, each over its measured peak."""
+    try:
+        p = rec.predicted(spec)
+    except Exception:                     # a parameter set the model refuses: far away
+        return np.full(4 * rec.sel.sum(), 10.0)
+    r = np.concatenate([(np.interp(rec.mt[rec.sel], rec.t, p[k]) - rec.meas[k][rec.sel])
+                        / rec.scale[k] for k in NAMES])
+    return np.where(np.isfinite(r), r, 10.0)
+
+
+def fit(args) -> np.ndarray:
+    """One parameter set for the records ``recs`` together (one record: its own fit), by
+    bounded least squares from ``x0`` (None: ``base``'s values)."""
+    recs, base, x0, nfev = args
     lo, hi = np.array([f[2] for f in FITTED]), np.array([f[3] for f in FITTED])
-    x0 = np.clip(values_of(base), lo, hi)
-    return least_squares(residual, x0, bounds=(lo, hi), x_scale=hi - lo, diff_step=1e-3,
-                         max_nfev=600).x
+    x0 = np.clip(values_of(base) if x0 is None else x0, lo, hi)
+    return least_squares(lambda x: np.concatenate([residual(r, spec_of(base, x))
+                                                   for r in recs]),
+                         x0, bounds=(lo, hi), x_scale=hi - lo, diff_step=1e-3,
+                         max_nfev=nfev).x
+
+
+def fit_all(tasks) -> list:
+    """``fit`` of each task, on the machine's cores (each a process)."""
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(max_workers=min(len(tasks), os.cpu_count() or 1)) as pool:
+        return list(pool.map(fit, tasks))
 
 
 def table(title, rows):
@@ -171,8 +192,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--figure", metavar="PNG", help="draw the seven (measured, the thesis "
                     "model, the typical model, each driven by the volunteer's own T1)")
-    ap.add_argument("--write-typical", metavar="YAML", help="write the median of the seven "
-                    "fits as a params file (the shipped one: config/nbdl_typical.yaml)")
+    ap.add_argument("--write-typical", metavar="YAML", help="write one parameter set fitted "
+                    "to the seven together as a params file (the shipped one: "
+                    "config/nbdl_typical.yaml)")
     a = ap.parse_args(argv)
     tic = time.perf_counter()
     cfg = config.load(TYPICAL)
@@ -193,15 +215,18 @@ def main(argv=None) -> int:
     table("typical model (config/nbdl_typical.yaml)",
           [(r.name, r.ratings(r.predicted(base))) for r in recs])
     tic_fit = time.perf_counter()
-    xs = [fit(r, base) for r in recs]
+    xs = fit_all([([r], base, START, 600) for r in recs])
     t_fit = time.perf_counter() - tic_fit
     table("own fit (each volunteer alone)",
           [(r.name, r.ratings(r.predicted(spec_of(base, x)))) for r, x in zip(recs, xs)])
+    folds = [[j for j in range(len(recs)) if j != i] for i in range(len(recs))]
+    tic_loso = time.perf_counter()
+    typicals = fit_all([([recs[j] for j in others], base,
+                         np.median([xs[j] for j in others], axis=0), 200) for others in folds])
+    t_loso = time.perf_counter() - tic_loso
     loso, mean_ref = [], []
-    for i, r in enumerate(recs):
-        others = [j for j in range(len(recs)) if j != i]
-        typical = spec_of(base, np.median([xs[j] for j in others], axis=0))
-        loso.append((r.name, r.ratings(r.predicted(typical))))
+    for r, others, xt in zip(recs, folds, typicals):
+        loso.append((r.name, r.ratings(r.predicted(spec_of(base, xt)))))
         mean = {k: np.mean([np.interp(r.mt, recs[j].mt, recs[j].meas[k]) for j in others],
                            axis=0) for k in NAMES}
         mean_ref.append((r.name, r.ratings(mean, r.mt)))
@@ -210,13 +235,13 @@ def main(argv=None) -> int:
     if a.figure:
         figure(recs, {"thesis model (iii)": thesis, "typical model": base}, a.figure)
     if a.write_typical:
-        spec = spec_of(base, np.median(xs, axis=0))
+        spec = spec_of(base, fit((recs, base, np.median(xs, axis=0), 200)))
         config.dump(cfg.with_spec(spec), a.write_typical,
-                    header="the typical NBDL volunteer: median of seven fits "
+                    header="the typical NBDL volunteer: one fit to the seven together "
                            "(benchmarks/nbdl_volunteers.py)")
     total = time.perf_counter() - tic
-    print(f"\nimport seven {t_import:.1f} s, fit seven {t_fit:.1f} s, whole walk-through "
-          f"{total:.1f} s")
+    print(f"\nimport seven {t_import:.1f} s, fit seven {t_fit:.1f} s, seven leave-one-out "
+          f"fits {t_loso:.1f} s, whole walk-through {total:.1f} s")
     return 0
 
 

@@ -5,9 +5,11 @@
 # out/nbdl/<test>` writes (paths relative to this file).
 subjects:
   - id: V1635
-    segments: &volunteer {head_mass: 4.5, head_inertia: 0.022, c7t1_to_oc: [0.053739, 0.125894],
-                          c7t1_to_neck_cg: [0.023247, 0.04921], oc_to_head_cg: [0.0204, 0.0442],
-                          oc_to_head_imu: [0.0204, 0.0442]}
+    segments: &volunteer {head_mass: 4.5, head_inertia: 0.022,
+                          c7t1_to_oc: [0.05345692, 0.1252334],
+                          c7t1_to_neck_cg: [0.02312462, 0.04895213],
+                          oc_to_head_cg: [0.01923503, 0.03845669],
+                          oc_to_head_imu: [0.01923503, 0.03845669]}
   - {id: V1636, segments: *volunteer}
   - {id: V1637, segments: *volunteer}
   - {id: V1638, segments: *volunteer}
