@@ -27,8 +27,6 @@ import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-import numpy as np
-
 from .. import __version__
 from ..errors import UserError
 
@@ -162,6 +160,7 @@ def cache_key(job: Job) -> str:
 
 # -- one record ---------------------------------------------------------------------------
 def _jsonable(o):
+    import numpy as np          # here: `atb-neck --help` imports this module for TASKS
     if isinstance(o, dict):
         return {str(k): _jsonable(v) for k, v in o.items() if not str(k).startswith("_")}
     if isinstance(o, (list, tuple)):
@@ -263,6 +262,7 @@ def _task_predict(r, job):
     """How well the job's config predicts the record (no fitting): head z specific force
     RMS error over the fit window and the head z peaks (G, gravity removed). The light
     comparison a population's leave-one-subject-out check runs many times."""
+    import numpy as np
     from ..model import G
     from .channels import channels
     from .fitting import WINDOW

@@ -18,7 +18,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.signal import fftconvolve
 
 BANDS = ((0.94, "excellent"), (0.80, "good"), (0.58, "fair"), (-1.0, "poor"))
 
@@ -39,7 +38,7 @@ def _shift_search(ref, cmp_, max_shift):
     a = ref - ref.mean()
     b = cmp_ - cmp_.mean()
     # Σ_i a[i]·b[i+m] for all lags via FFT; Pearson of each overlap from prefix sums
-    full = fftconvolve(b, a[::-1], mode="full")            # index n-1+m: Σ a[i] b[i+m]
+    full = _fft_convolve(b, a[::-1])                       # index n-1+m: Σ a[i] b[i+m]
     ca, cb = np.r_[0.0, np.cumsum(a)], np.r_[0.0, np.cumsum(b)]
     ca2, cb2 = np.r_[0.0, np.cumsum(a * a)], np.r_[0.0, np.cumsum(b * b)]
 
@@ -70,12 +69,109 @@ def _shift_search(ref, cmp_, max_shift):
     return int(m[(k - 1) // 2]), (1 if k % 2 else -1), float(cands[k])
 
 
+def _fast_len(n: int) -> int:
+    """The smallest 5-smooth number ≥ n (scipy.fft.next_fast_len(n, real=True))."""
+    best, p5 = 2 * n, 1
+    while p5 < 2 * n:
+        p35 = p5
+        while p35 < 2 * n:
+            m = p35
+            while m < n:
+                m *= 2
+            best = min(best, m)
+            p35 *= 3
+        p5 *= 5
+    return best
+
+
+def _fft_convolve(a, b):
+    """The full linear convolution, as ``scipy.signal.fftconvolve(a, b, "full")`` computes it
+    for real 1-D input (real FFTs of the next 5-smooth length ≥ the output): the same numbers
+    to the bit here (numpy's and scipy's FFTs are the same pocketfft), without importing
+    scipy.signal (≈ 2 s on this machine, half a compare)."""
+    n = len(a) + len(b) - 1
+    L = _fast_len(n)
+    return np.fft.irfft(np.fft.rfft(a, L) * np.fft.rfft(b, L), L)[:n].copy()
+
+
 def _dtw_warp(x, y, window):
     """DTW of x against y in a Sakoe–Chiba band |i − j| ≤ ceil(window·n) − 1, steps
     (−1,0), (0,−1), (−1,−1) with unit weight, backtracked from the end choosing the first
-    minimum in that order. Computed along anti-diagonals (vectorised)."""
+    minimum in that order: compiled (:func:`dtw_path`, the same sums in the same order, so
+    the same path), else along anti-diagonals (vectorised NumPy, ~15 calls per diagonal:
+    0.3-0.5 s a channel of 6 000 samples here)."""
+    band = int(math.ceil(window * len(x))) - 1
+    compiled = _compiled_dtw()
+    if compiled is not None:
+        pi, pj = compiled(np.ascontiguousarray(x, float), np.ascontiguousarray(y, float), band)
+        return x[pi], y[pj]
+    return _dtw_numpy(x, y, band)
+
+
+_DTW = []          # [the compiled dtw_path, or None without numba]
+
+
+def _compiled_dtw():
+    if not _DTW:
+        from ..model.kernel import load_numba
+        numba = load_numba()
+        fn = None
+        if numba is not None:
+            try:
+                fn = numba.njit(cache=True, error_model="numpy")(dtw_path)
+            except (RuntimeError, OSError):          # no writable cache: in memory
+                fn = numba.njit(cache=False, error_model="numpy")(dtw_path)
+        _DTW.append(fn)
+    return _DTW[0]
+
+
+def dtw_path(x, y, band):
+    """The DTW path (index arrays into x and y, start to end) of :func:`_dtw_warp`, cell by
+    cell along the anti-diagonals (numba-compilable)."""
     n = len(x)
-    band = int(math.ceil(window * n)) - 1
+    inf = np.inf
+    lo = np.empty(2 * n - 1, np.int64)
+    at = np.zeros(2 * n, np.int64)                 # choices of diagonal k: at[k]..at[k+1]
+    for k in range(2 * n - 1):
+        lo[k] = max(0, k - n + 1, int(math.ceil((k - band) / 2)))
+        hi = min(n - 1, k, int(math.floor((k + band) / 2)))
+        at[k + 1] = at[k] + hi - lo[k] + 1
+    ch = np.zeros(at[2 * n - 1], np.uint8)
+    prev2, prev1, cur = np.full(n, inf), np.full(n, inf), np.full(n, inf)
+    for k in range(2 * n - 1):
+        cur[:] = inf
+        for i in range(lo[k], lo[k] + at[k + 1] - at[k]):
+            d = x[i] - y[k - i]
+            if k == 0:
+                cur[i] = d * d
+                continue
+            best, c = (prev1[i - 1] if i >= 1 else inf), 0          # (i-1, j)
+            if prev1[i] < best:                                     # (i, j-1)
+                best, c = prev1[i], 1
+            if i >= 1 and prev2[i - 1] < best:                      # (i-1, j-1)
+                best, c = prev2[i - 1], 2
+            cur[i] = d * d + best
+            ch[at[k] + i - lo[k]] = c
+        prev2, prev1, cur = prev1, cur, prev2
+    pi, pj = np.empty(2 * n - 1, np.int64), np.empty(2 * n - 1, np.int64)
+    i = j = n - 1
+    m = 0
+    pi[0], pj[0] = i, j
+    while i or j:
+        k = i + j
+        c = ch[at[k] + i - lo[k]]
+        if c != 1:
+            i -= 1
+        if c != 0:
+            j -= 1
+        m += 1
+        pi[m], pj[m] = i, j
+    return pi[m::-1].copy(), pj[m::-1].copy()
+
+
+def _dtw_numpy(x, y, band):
+    """:func:`dtw_path`'s warped curves in NumPy, a diagonal at a time."""
+    n = len(x)
     inf = np.inf
     prev2 = prev1 = None            # D on diagonals k-2, k-1 (full-length, inf outside)
     choices = []

@@ -245,12 +245,13 @@ def record(channel_id: int, log_ns: int, data) -> bytes:
 
 def _scatter(buf: np.ndarray, dest: np.ndarray, rows: np.ndarray) -> None:
     """``buf[dest[i]:dest[i] + L] = rows[i]`` for every row: strided copies when the
-    destinations repeat a pattern (:func:`_period`), else row by row."""
+    destinations repeat a pattern (:func:`_period`), else one gather-scatter through a byte
+    index (a chunk's worth: ≈ 8 MB of index for 1 MiB; row by row it was 4 µs a row, most of
+    a long ``simulate``'s writing once the figure markers broke the pattern)."""
     n, L = rows.shape
     per = _period(dest)
     if per is None:
-        for i, o in enumerate(dest.tolist()):
-            buf[o:o + L] = rows[i]
+        buf[(dest[:, None] + np.arange(L)).ravel()] = rows.ravel()
         return
     q, step = per
     for r in range(min(q, n)):

@@ -14,11 +14,9 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from rosbags.rosbag2 import Reader
 
 from ..errors import UserError
 from . import cdr, chunks, recover
-from .typestore import TYPESTORE
 RECONSTRUCTION_NOTE = "reconstructed from published peak values; not the original recording"
 MAX_BAD_FRACTION = 0.01   # isolated bad samples up to this fraction are skipped and counted
 _C_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)     # metadata we or rosbag2 wrote
@@ -182,7 +180,7 @@ def _read_fast(path, topics, keep_raw):
             raws[name] = [flat[i] for i in order.tolist()]
         if name in generic or not ps:
             flat = [bytes(r) for p in ps for r in p[1]]
-            msgs[name] = [TYPESTORE.deserialize_cdr(flat[i], present[name])
+            msgs[name] = [_typestore().deserialize_cdr(flat[i], present[name])
                           for i in order.tolist()]
             continue
         in_order = bool((np.diff(log) >= 0).all())
@@ -233,6 +231,13 @@ def _clean(path, topic, t, values, check):
     return t[keep], values, bad
 
 
+def _typestore():
+    """rosbags' Jazzy type store, for messages without a fixed layout (importing it costs
+    0.2-0.3 s: only a bag with such a topic pays it)."""
+    from .typestore import TYPESTORE
+    return TYPESTORE
+
+
 def read_bag(path, topics=None, keep_raw: bool = False, recorded_order: bool = False) -> Bag:
     """Read a rosbag2 bag (directory or .mcap) into arrays; only ``topics`` if given.
 
@@ -264,6 +269,7 @@ def read_bag(path, topics=None, keep_raw: bool = False, recorded_order: bool = F
         if fast is not None:
             present, decoded, msgs, raw = fast
         else:
+            from rosbags.rosbag2 import Reader     # here: 0.15 s, for bags off the array path
             with Reader(path) as reader:
                 present = {c.topic: c.msgtype for c in reader.connections}
                 wanted = set(present) if topics is None else set(topics) & set(present)
@@ -275,7 +281,7 @@ def read_bag(path, topics=None, keep_raw: bool = False, recorded_order: bool = F
                     logs[conn.topic].append(log_ns)
                     if keep_raw:
                         raw[conn.topic].append((log_ns, bytes(data)))
-                    msgs[conn.topic].append(TYPESTORE.deserialize_cdr(data, conn.msgtype))
+                    msgs[conn.topic].append(_typestore().deserialize_cdr(data, conn.msgtype))
     except UserError:
         raise
     except Exception as e:  # noqa: BLE001 - rosbags/mcap raise many types for a bad file

@@ -29,8 +29,6 @@ from mcap.records import Channel, Chunk, Message, Metadata, Schema
 from mcap.stream_reader import breakup_chunk
 
 from ..errors import UserError
-from .typestore import TYPESTORE
-from .writer import BagWriter
 
 MAGIC = b"\x89MCAP0\r\n"
 _FOOTER = 1 + 8 + 20 + len(MAGIC)           # footer record + closing magic (MCAP spec)
@@ -201,6 +199,8 @@ def _hashes(path: Path) -> dict:
 
 def rebuild(src, out) -> Recovery:
     """Write what can be recovered from the recording ``src`` as a new closed bag ``out``."""
+    from .typestore import TYPESTORE          # here: reading a closed bag needs neither
+    from .writer import BagWriter
     src = Path(src)
     rec = Recovery(src)
     files = _mcap_files(src)

@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
 from dataclasses import replace
 from pathlib import Path
-
-import numpy as np
 
 from ..errors import UserError
 from . import format as fmt
@@ -26,6 +25,7 @@ def _run(a, spec=None):
 
 
 def _jsonable(o):
+    import numpy as np              # here: the parser and --help import no numpy
     if isinstance(o, dict):
         return {k: _jsonable(v) for k, v in o.items() if not str(k).startswith("_")}
     if isinstance(o, (list, tuple)):
@@ -231,7 +231,7 @@ def cmd_fit(a) -> int:
         print(f"effects.{name}.{p.name} = {v:.6g}{ci} {p.unit}"
               + ("  [on a bound]" if f"effects.{name}.{p.name}" in f.on_bound() else ""),
               file=text)
-    print(f"residual {np.sqrt(float(r0 @ r0) / problem.n):.2f}× noise -> {f.rms:.2f}× noise"
+    print(f"residual {math.sqrt(float(r0 @ r0) / problem.n):.2f}× noise -> {f.rms:.2f}× noise"
           + ("" if f.success else f" (did not converge: {f.message})"), file=text)
     doc = fit_doc(a, cfg, f, free)
     if getattr(a, "json_out", None):
@@ -288,7 +288,8 @@ def fit_doc(a, cfg, f, free) -> dict:
            "values": [float(f.spec.effects[name][p.name]) for name, p in free],
            "lower": [p.lower for _, p in free], "upper": [p.upper for _, p in free],
            "covariance": None if cov is None else cov.tolist(),
-           "sigma": None if cov is None else np.sqrt(np.maximum(np.diag(cov), 0.0)).tolist(),
+           "sigma": None if cov is None else [math.sqrt(max(float(c), 0.0))
+                                               for c in cov.diagonal()],
            "on_bound": f.on_bound(), "residual_rms_over_noise": f.rms, "n": f.n,
            "success": bool(f.success)}
     return doc
@@ -334,7 +335,7 @@ def cmd_ladder(a) -> int:
         per = ", ".join(f"{n} {v:.2f}" for n, v in st["rms_over_floor"].items())
         print(f"step {k}: {st['added'] or 'baseline':24s} head-z RMS {z:.4f} {u}; × noise "
               f"floor: {per or 'none (no floor)'}, all "
-              + (f"{st['combined_over_floor']:.2f}" if np.isfinite(st["combined_over_floor"])
+              + (f"{st['combined_over_floor']:.2f}" if math.isfinite(st["combined_over_floor"])
                  else "n/a")
               + (f"  ({st['confidence']})" if st["confidence"] else ""))
         if k:

@@ -5,11 +5,8 @@ from __future__ import annotations
 
 import sys
 
-from .. import diagnostics as d
 from ..errors import UserError
 from ..model import G
-
-THIS, PREV = d.ERROR_SAMPLES, d.ERROR_SAMPLES_PREVIOUS_PASS   # samples each figure scored
 CHANNEL_LABELS = (("head_x", "head x"), ("head_z", "head z"),
                   ("head_pitch_rate", "pitch rate"))
 
@@ -70,6 +67,8 @@ def _q(values, key, unit, scale=1.0, fmt=".3f", samples=None):
 
 def table(level: int, message: str, v: dict) -> list:
     """The live table (one row per figure, units on every number) for a terminal."""
+    from .. import diagnostics as d      # here: the parser and --help import no numpy
+    THIS, PREV = d.ERROR_SAMPLES, d.ERROR_SAMPLES_PREVIOUS_PASS   # samples each figure scored
     over = "  ".join(f"{label} {_num(v, f'error_over_noise_{key}', fmt='.2f')}"
                      for key, label in CHANNEL_LABELS)
     return [
@@ -93,6 +92,8 @@ def table(level: int, message: str, v: dict) -> list:
 
 def line(level: int, message: str, v: dict) -> str:
     """The same figures on one line (one per update when the output is not a terminal)."""
+    from .. import diagnostics as d
+    THIS, PREV = d.ERROR_SAMPLES, d.ERROR_SAMPLES_PREVIOUS_PASS
     over = " ".join(f"{key}={_num(v, f'error_over_noise_{key}', fmt='.2f')}"
                     for key, _ in CHANNEL_LABELS)
     return (f"state={v.get(d.STATE, '?')} samples={v.get(d.ERROR_SAMPLES, '?')} "

@@ -6,10 +6,11 @@ samples (first-order hold through the matrix exponential), so the result does no
 sample rate; :class:`DRIFilter` is the streaming form and :func:`dri` loops it.
 """
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
-from scipy.linalg import expm
 
 from ..model.segments import G
 
@@ -47,15 +48,8 @@ class DRIFilter:
         key = (self.omega, self.zeta, round(dt * 1e12))
         m = self._cache.get(key)
         if m is None:
-            w, z = self.omega, self.zeta
-            A = np.array([[0.0, 1.0], [-w * w, -2.0 * z * w]])
-            # augmented state (x, u, u̇): exact for u linear over the interval
-            big = np.zeros((4, 4))
-            big[:2, :2], big[1, 2], big[2, 3] = A, 1.0, 1.0
-            E = expm(big * dt)
-            Phi, G0, G1 = E[:2, :2], E[:2, 2], E[:2, 3] / dt
-            # Python floats (the same values): NumPy scalars made every step's arithmetic slower
-            m = tuple(float(v) for v in (*Phi.ravel(), *G0, *G1))
+            exact = repr((self.omega, self.zeta, dt))      # the stored one: this very dt
+            m = _stored().get(exact) or _store(exact, _exact_update(self.omega, self.zeta, dt))
             if len(self._cache) < 256:
                 self._cache[key] = m
         return m
@@ -74,6 +68,64 @@ class DRIFilter:
                     self.delta_max = self._x[0]
         self._t, self._u = t, u
         return self.value
+
+
+def _exact_update(w, z, dt) -> tuple:
+    """(Φ row-major, G0, G1) of the first-order hold over ``dt``, from one matrix exponential
+    (scipy's expm: imported here, 0.4-0.8 s, only when the update is not stored)."""
+    from scipy.linalg import expm
+    A = np.array([[0.0, 1.0], [-w * w, -2.0 * z * w]])
+    # augmented state (x, u, u̇): exact for u linear over the interval
+    big = np.zeros((4, 4))
+    big[:2, :2], big[1, 2], big[2, 3] = A, 1.0, 1.0
+    E = expm(big * dt)
+    Phi, G0, G1 = E[:2, :2], E[:2, 2], E[:2, 3] / dt
+    # Python floats (the same values): NumPy scalars made every step's arithmetic slower
+    return tuple(float(v) for v in (*Phi.ravel(), *G0, *G1))
+
+
+# The updates computed before, by content: (ω, ζ, dt) and the scipy that computed them
+# (its version file's size and time stamp), in __pycache__ next to this module; a read-only
+# or missing file only means recomputing. JSON floats round-trip exactly (repr).
+_STORE = Path(__file__).with_name("__pycache__") / "dri_updates.json"
+_STORED: dict = {}
+
+
+def _scipy_stamp() -> str:
+    import importlib.util
+    try:
+        spec = importlib.util.find_spec("scipy")
+        st = (Path(spec.origin).with_name("version.py")).stat()
+        return f"{st.st_size}:{st.st_mtime_ns}"
+    except (AttributeError, OSError, TypeError, ValueError):
+        return "unknown"
+
+
+def _stored() -> dict:
+    if not _STORED:
+        _STORED["stamp"] = stamp = _scipy_stamp()
+        try:
+            doc = json.loads(_STORE.read_text())
+            if doc.get("scipy") == stamp:
+                _STORED.update({k: tuple(v) for k, v in doc["updates"].items()})
+        except (OSError, ValueError, KeyError, TypeError, AttributeError):
+            pass
+    return _STORED
+
+
+def _store(key: str, m: tuple) -> tuple:
+    got = _stored()
+    got[key] = m
+    updates = {k: v for k, v in got.items() if k != "stamp"}
+    if len(updates) <= 256:
+        try:
+            _STORE.parent.mkdir(exist_ok=True)
+            tmp = _STORE.with_suffix(f".{id(m)}.tmp")
+            tmp.write_text(json.dumps({"scipy": got["stamp"], "updates": updates}))
+            tmp.replace(_STORE)
+        except OSError:
+            pass
+    return m
 
 
 def dri(t, f_seat_z, omega: float = OMEGA, zeta: float = ZETA):

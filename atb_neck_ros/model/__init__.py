@@ -1,8 +1,11 @@
-"""The head/neck model: segments, chain dynamics, joint laws (in ``effects/``), integrator."""
+"""The head/neck model: segments, chain dynamics, joint laws (in ``effects/``), integrator.
+Names load on first use (``atb_neck_ros.lazy``): ``G`` costs no numpy."""
 
-from .model import Model, ModelSpec, build, check_spec
-from .segments import G, L7, Segments
-from .simulator import FIELD, OUTPUT_FIELDS, Result, Simulator, simulate
+from ..lazy import exports
 
-__all__ = ["FIELD", "G", "L7", "Model", "ModelSpec", "OUTPUT_FIELDS", "Result", "Segments",
-           "Simulator", "build", "check_spec", "simulate"]
+_NAMES = {**dict.fromkeys(("Model", "ModelSpec", "build", "check_spec"), ".model"),
+          **dict.fromkeys(("G", "L7", "Segments"), ".segments"),
+          **dict.fromkeys(("FIELD", "OUTPUT_FIELDS", "Result", "Simulator", "simulate"),
+                          ".simulator")}
+__all__ = sorted(_NAMES)
+__getattr__, __dir__ = exports(__name__, _NAMES)

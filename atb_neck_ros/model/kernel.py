@@ -170,14 +170,42 @@ class Stepper:
 def _kernel():
     global _RUN, _NUMBA
     if _RUN is None and _NUMBA is not False:
-        try:
-            import numba
-        except ImportError:
-            _NUMBA = False
+        numba = load_numba()
+        _NUMBA = numba is not None
+        if numba is None:
             return None
-        _NUMBA = True
         _RUN = _compile(numba)
     return _RUN
+
+
+def load_numba():
+    """numba, or None where it is not installed; its array library imported with scipy's
+    BLAS hidden (:func:`_without_blas`)."""
+    try:
+        import numba
+    except ImportError:
+        return None
+    _without_blas()
+    return numba
+
+
+def _without_blas() -> None:
+    """Import numba's array library with scipy's BLAS hidden. ``numba.np.arraymath`` imports
+    ``scipy.linalg.cython_blas`` when it loads (on the first compiled call) only to decide
+    whether np.dot-based functions compiled later may call BLAS: that import is scipy.linalg
+    with scipy's array API layer, 0.4-0.7 s of every command here, for a kernel that is
+    scalar code. Hidden, numba takes its loop fallback for those functions; the kernel's
+    compiled code (and its cache) is the same."""
+    import sys
+    name = "scipy.linalg.cython_blas"
+    if name in sys.modules or "numba.np.arraymath" in sys.modules:
+        return
+    sys.modules[name] = None            # "import" of it raises ImportError
+    try:
+        import numba.np.arraymath  # noqa: F401
+    finally:
+        if sys.modules.get(name, 0) is None:
+            del sys.modules[name]
 
 
 def _dependency_stamp() -> str:
