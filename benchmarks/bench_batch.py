@@ -27,12 +27,16 @@ import tempfile
 import time
 from pathlib import Path
 
-from atb_neck_ros import config
-from atb_neck_ros.analysis import batch
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from reference import reference_seconds  # noqa: E402
+
+from atb_neck_ros import config  # noqa: E402
+from atb_neck_ros.analysis import batch  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / "bags" / "l7_drop_10g"
 TARGET_SPEEDUP, TARGET_DASK = 1.8, 0.15
+TARGET_CPU_VS_REFERENCE = 0.02      # CPU per record / one pure-Python RK4 simulation of L7
 
 
 def subjects_file(path: Path, n: int) -> Path:
@@ -102,7 +106,10 @@ def main(argv=None):
               "dask_vs_pool_2_workers": dask_vs_pool, "target_dask_within": TARGET_DASK,
               "identical_tables": same}
     print(json.dumps(report, indent=2))
-    said = [f"{e} {rate[e]:.1f} records/min (CPU {cpu_s[e]:.3f} s/record)" for e in times]
+    ref = reference_seconds()
+    said = [f"{e} {rate[e]:.1f} records/min (CPU {cpu_s[e]:.3f} s/record = "
+            f"{cpu_s[e] / ref:.3f} of the pure-Python RK4 reference, {ref:.2f} s in this run; "
+            f"target ≤ {TARGET_CPU_VS_REFERENCE:g})" for e in times]
     if speedup is not None:
         said.append(f"speed-up {speedup:.2f}× (target ≥ {TARGET_SPEEDUP}×)")
     if dask_vs_pool is not None:

@@ -24,14 +24,18 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from atb_neck_ros import config
-from atb_neck_ros.analysis.diagnosis import diagnose
-from atb_neck_ros.analysis.ladder import ladder
-from atb_neck_ros.analysis.runs import run
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from reference import reference_seconds  # noqa: E402
+
+from atb_neck_ros import config  # noqa: E402
+from atb_neck_ros.analysis.diagnosis import diagnose  # noqa: E402
+from atb_neck_ros.analysis.ladder import ladder  # noqa: E402
+from atb_neck_ros.analysis.runs import run  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / "bags" / "l7_drop_10g"
 TARGET_DIAGNOSE_S, TARGET_LADDER_S = 3.0, 15.0
+TARGET_DIAGNOSE_REF, TARGET_LADDER_REF = 0.2, 0.6     # of one pure-Python RK4 simulation
 
 
 def _cands(d):
@@ -108,16 +112,20 @@ def main():
             steps = ladder(run(cfg, BAG))
             lad.append(time.perf_counter() - tic)
     v = d["verdict"]
+    ref = reference_seconds()
     med, sim = statistics.median(times), statistics.median(sims)
     print(f"one simulate of the L7 bag (read + physics + injury): median {sim * 1e3:.1f} ms; "
           f"the process's first: {warm:.2f} s (compiled kernel loaded from its cache, or "
           f"compiled when the cache is cold) - add it to a diagnosis in a fresh process")
     print(f"diagnose L7: median {med:.2f} s (runs: {', '.join(f'{t:.2f}' for t in times)}; "
-          f"target ≤ {TARGET_DIAGNOSE_S:g} s) = {med / sim:.0f}× one simulate; verdict "
-          f"{v['missing_effect']} ({v['confidence']})")
+          f"target ≤ {TARGET_DIAGNOSE_S:g} s) = {med / sim:.0f}× one simulate = "
+          f"{med / ref:.2f} of the pure-Python RK4 reference ({ref:.2f} s in this run; target "
+          f"≤ {TARGET_DIAGNOSE_REF:g}); verdict {v['missing_effect']} ({v['confidence']})")
     if lad:
         print(f"ladder L7: median {statistics.median(lad):.2f} s (runs: "
-              f"{', '.join(f'{t:.2f}' for t in lad)}; target ≤ {TARGET_LADDER_S:g} s): "
+              f"{', '.join(f'{t:.2f}' for t in lad)}; target ≤ {TARGET_LADDER_S:g} s) = "
+              f"{statistics.median(lad) / ref:.2f} of the reference (target ≤ "
+              f"{TARGET_LADDER_REF:g}): "
               + " -> ".join(f"{s['added']} ({s['confidence']})" for s in steps[1:]))
     digest = _digest(d, steps)
     if a.record:

@@ -11,9 +11,18 @@ Targets (docs/benchmarks.md): ≥ 100× real time for l7_slip, ≥ 30× with eve
 * baseline in the same run: copying the input bag's files (shutil.copytree), the I/O floor.
 
     benchmarks/bench_simulate.py [--memory-only | --no-memory]
+    benchmarks/bench_simulate.py --marginal [--rounds 4] [--against DIR]
+
+``--marginal``: the command as typed on the 0.6 s L7 bag and on the 30 s bag, interleaved
+round after round (with ``--against DIR``, another checkout's code on this interpreter in the
+same rounds, e.g. an older commit in a ``git worktree``): the 30 s bag's extra wall time is
+the per-sample cost, given as a real-time rate and against one pure-Python RK4 simulation of
+L7 timed in the same run (benchmarks/reference.py). Target: ≥ 300× real time, and each
+sample ≥ 1 000× cheaper than the pure-Python step.
 """
 
 import argparse
+import os
 import resource
 import shutil
 import statistics
@@ -28,6 +37,8 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 from drive_load import write_drop_bag  # noqa: E402
+from reference import (L7_BAG, cli_command, median_interleaved,  # noqa: E402
+                       reference_seconds)
 
 from atb_neck_ros import config  # noqa: E402
 from atb_neck_ros.cli.model import cmd_simulate  # noqa: E402
@@ -37,6 +48,7 @@ REPEATS = 5
 SECONDS, MEMORY_SECONDS = 30.0, 600.0
 TARGETS = {"l7_slip": 100.0, "every effect": 30.0}
 MEMORY_TARGET_MB = 500.0
+MARGINAL_RT, MARGINAL_VS_REFERENCE = 300.0, 1000.0
 
 
 def _configs(tmp):
@@ -124,13 +136,56 @@ def memory(tmp):
           f"RSS {peak:.0f} MB{note} (target < {MEMORY_TARGET_MB:g} MB), {wall:.1f} s")
 
 
+def _marginal_commands(tmp, bags, tree, tag):
+    count = iter(range(10 ** 6))
+    cli = cli_command(tree)
+    cfg = (Path(tree) if tree else ROOT) / "config" / "l7_slip.yaml"
+    return {f"{name}{tag}": (lambda bag=bag: cli + [
+        "simulate", str(bag), "--config", str(cfg), "--drive", "/seat/imu",
+        "-o", str(tmp / f"m{tag.strip()}{next(count)}")]) for name, bag in bags.items()}
+
+
+def marginal(tmp, rounds, against=None):
+    long_bag = tmp / "drop_30s"
+    write_drop_bag(long_bag, SECONDS)
+    bags = {"0.6 s": L7_BAG, "30 s": long_bag}
+    cmds = _marginal_commands(tmp, bags, None, "")
+    if against:
+        cmds.update(_marginal_commands(tmp, bags, against, " (against)"))
+    ref = reference_seconds()
+    med = median_interleaved(cmds, rounds)
+    ref_per_sample = ref / 600.0                       # L7: 600 drive samples
+    extra_samples = SECONDS * 1000.0 - 600.0
+    print(f"load average {os.getloadavg()[0]:.1f}; medians of {rounds} interleaved rounds; "
+          f"pure-Python RK4 of L7 in this run: {ref:.2f} s ({ref_per_sample * 1e6:.0f} µs a "
+          f"sample)")
+    for tag in ("", " (against)") if against else ("",):
+        extra = med["30 s" + tag] - med["0.6 s" + tag]
+        per = extra / extra_samples
+        who = f"{against}" if tag else "this tree"
+        print(f"{who}: 0.6 s bag {med['0.6 s' + tag]:.2f} s, 30 s bag {med['30 s' + tag]:.2f} "
+              f"s: {extra:.2f} s more = {(SECONDS - 0.6) / extra:.0f}x real time (target >= "
+              f"{MARGINAL_RT:g}x), a sample {per * 1e6:.1f} µs = 1/"
+              f"{ref_per_sample / per:.0f} of the pure-Python step (target 1/"
+              f"{MARGINAL_VS_REFERENCE:g})")
+    if against:
+        a = med["30 s (against)"] - med["0.6 s (against)"]
+        b = med["30 s"] - med["0.6 s"]
+        print(f"per sample: this tree {b / a:.2f}x the cost of {against}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--memory-only", action="store_true")
     ap.add_argument("--no-memory", action="store_true")
+    ap.add_argument("--marginal", action="store_true")
+    ap.add_argument("--rounds", type=int, default=4)
+    ap.add_argument("--against", metavar="DIR")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="bench_simulate_") as d:
         tmp = Path(d)
+        if a.marginal:
+            return marginal(tmp, a.rounds, a.against)
         if not a.no_memory:
             memory(tmp)          # first: the children's peak RSS is this command's
         if not a.memory_only:

@@ -2,9 +2,11 @@
 shared: its speed drifts 3-6x from one minute to the next, a ratio to a yardstick timed beside
 the measurement does not).
 
-* ``reference_seconds``: one plain fixed-step RK4 simulation of the L7 bag in pure Python —
-  the model's own Python step (``Simulator(model, "python")``: the chain's equations, RK4 in
-  ``ceil(dt / max_step)`` substeps, no compiled code), sample by sample over the drive;
+* ``reference_seconds``: one plain fixed-step RK4 simulation of the L7 bag (0.6 s, 600 drive
+  samples, l7_slip) in pure Python at a fixed step of ``REFERENCE_STEP`` = 10 µs (100 RK4
+  steps a sample) — the model's own Python step (``Simulator(model, "python")``: the chain's
+  equations, no compiled code), sample by sample over the drive; the process's first
+  equilibrium solve (it imports scipy) is done before the clock starts;
 * ``numpy_seconds``: a fresh interpreter that only imports numpy (``python -c "import numpy"``).
 * ``median_interleaved``: medians of commands timed in turn, round after round, so drift hits
   each alike.
@@ -22,17 +24,21 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 L7_BAG = ROOT / "bags" / "l7_drop_10g"
 L7_CONFIG = ROOT / "config" / "l7_slip.yaml"
+REFERENCE_STEP = 1e-5           # s
 
 
 def reference_seconds(repeats: int = 1) -> float:
     """Median wall time of the pure-Python RK4 simulation of L7 (drive /seat/imu, l7_slip)."""
+    from dataclasses import replace
+
     from atb_neck_ros import bagio, config
     from atb_neck_ros.model import build
     from atb_neck_ros.model.simulator import Simulator
     cfg = config.load(L7_CONFIG)
     s = bagio.read_bag(L7_BAG, topics={"/seat/imu"}).get("/seat/imu")
     t, f = s.t.tolist(), s.values["lin"].tolist()
-    model = build(cfg.spec)
+    model = build(replace(cfg.spec, max_step=REFERENCE_STEP))
+    Simulator(model, "python").step(t[0], *f[0])          # scipy imported, not timed
     times = []
     for _ in range(repeats):
         sim = Simulator(model, "python")

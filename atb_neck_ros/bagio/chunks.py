@@ -21,6 +21,8 @@ from io import BytesIO
 
 import numpy as np
 
+from .rows import rows_at, scatter
+
 MESSAGE_OP, CHUNK_OP, MESSAGE_INDEX_OP, CHUNK_INDEX_OP = 0x05, 0x06, 0x07, 0x08
 HEAD = 31                  # opcode u8, length u64, channel u16, sequence u32, log u64, pub u64
 
@@ -93,42 +95,6 @@ def _chunk_messages(fh, ci, wanted):
     return out
 
 
-def _period(offsets: np.ndarray):
-    """(q, step) when ``offsets`` repeat a pattern of q ≤ 16 steps (``offsets[i + q] -
-    offsets[i] == step``: topics interleaved by log time, each topic's messages one size), else
-    None."""
-    n = len(offsets)
-    d = np.diff(offsets)
-    for q in range(1, min(16, n) + 1):
-        if q >= n:
-            return q, 0
-        if np.array_equal(d[q:], d[:-q]):
-            return q, int(offsets[q] - offsets[0])
-    return None
-
-
-def _strided(b: np.ndarray, start: int, count: int, step: int, n: int) -> np.ndarray:
-    """``count`` rows of ``n`` bytes of ``b`` from ``start``, ``step`` bytes apart (a view)."""
-    return np.lib.stride_tricks.as_strided(b[start:], (count, n), (step, 1))
-
-
-def _rows(b: np.ndarray, starts: np.ndarray, n: int) -> np.ndarray:
-    """The ``n`` bytes at each of ``starts`` in ``b``, as an N×n array: strided copies when the
-    rows repeat a pattern (:func:`_period`), else a row gather through a sliding window (no
-    index array of N×n elements)."""
-    per = _period(starts) if len(starts) > 1 else None
-    if per is not None and (per[1] > 0 or per[0] >= len(starts)):
-        q, step = per
-        out = np.empty((len(starts), n), np.uint8)
-        for r in range(min(q, len(starts))):
-            sub = starts[r::q]
-            out[r::q] = _strided(b, int(sub[0]), len(sub), step, n)
-        return out
-    win = np.lib.stride_tricks.sliding_window_view(b, n) if n else np.zeros((len(b), 0),
-                                                                            np.uint8)
-    return win[starts]
-
-
 def iter_chunks(path, topics, whole: bool = False):
     """The channel map {topic: schema name}, then per chunk {topic: (log ns int64, data)}
     for the ``topics`` (names; None = all): data is an N×L uint8 array when the chunk's
@@ -146,14 +112,14 @@ def iter_chunks(path, topics, whole: bool = False):
                     continue
                 if off.max() + HEAD > len(b):
                     raise Unsupported("message index beyond the chunk")
-                lens = _rows(b, off + 1, 8).view("<u8").ravel()
+                lens = rows_at(b, off + 1, 8).view("<u8").ravel()
                 if not (b[off] == MESSAGE_OP).all() or (lens < 22).any() or \
                         (off + 9 + lens > len(b)).any():
                     raise Unsupported("message index not at a message")
                 log = log.astype(np.int64)
                 if (lens == lens[0]).all():
-                    data = _rows(b, off, int(lens[0]) + 9) if whole else \
-                        _rows(b, off + HEAD, int(lens[0]) - 22)
+                    data = rows_at(b, off, int(lens[0]) + 9) if whole else \
+                        rows_at(b, off + HEAD, int(lens[0]) - 22)
                 else:
                     data = [bytes(buf[o + HEAD:o + 9 + n]) for o, n in
                             zip(off.tolist(), lens.tolist())]
@@ -241,22 +207,6 @@ def record(channel_id: int, log_ns: int, data) -> bytes:
     """One MCAP message record (publish time = log time, sequence 0)."""
     return struct.pack("<BQHIQQ", MESSAGE_OP, 22 + len(data), channel_id, 0, log_ns,
                        log_ns) + bytes(data)
-
-
-def _scatter(buf: np.ndarray, dest: np.ndarray, rows: np.ndarray) -> None:
-    """``buf[dest[i]:dest[i] + L] = rows[i]`` for every row: strided copies when the
-    destinations repeat a pattern (:func:`_period`), else one gather-scatter through a byte
-    index (a chunk's worth: ≈ 8 MB of index for 1 MiB; row by row it was 4 µs a row, most of
-    a long ``simulate``'s writing once the figure markers broke the pattern)."""
-    n, L = rows.shape
-    per = _period(dest)
-    if per is None:
-        buf[(dest[:, None] + np.arange(L)).ravel()] = rows.ravel()
-        return
-    q, step = per
-    for r in range(min(q, n)):
-        sub = dest[r::q]
-        _strided(buf, int(sub[0]), len(sub), step, L)[:] = rows[r::q]
 
 
 class OrderedStorage:
@@ -411,7 +361,7 @@ class OrderedStorage:
             if isinstance(recs, np.ndarray):
                 lo, hi = int(local[0]), int(local[-1])
                 rows = recs[lo:hi + 1] if hi - lo + 1 == len(local) else recs[local]
-                _scatter(buf, at, rows)
+                scatter(buf, at, rows)
             else:
                 for o, i in zip(at.tolist(), local.tolist()):
                     r = recs[i]
