@@ -101,28 +101,12 @@ def _dtw_warp(x, y, window):
     the same path), else along anti-diagonals (vectorised NumPy, ~15 calls per diagonal:
     0.3-0.5 s a channel of 6 000 samples here)."""
     band = int(math.ceil(window * len(x))) - 1
-    compiled = _compiled_dtw()
+    from ..model.kernel import compiled as compile_cached
+    compiled = compile_cached(dtw_path, error_model="numpy")
     if compiled is not None:
         pi, pj = compiled(np.ascontiguousarray(x, float), np.ascontiguousarray(y, float), band)
         return x[pi], y[pj]
     return _dtw_numpy(x, y, band)
-
-
-_DTW = []          # [the compiled dtw_path, or None without numba]
-
-
-def _compiled_dtw():
-    if not _DTW:
-        from ..model.kernel import load_numba
-        numba = load_numba()
-        fn = None
-        if numba is not None:
-            try:
-                fn = numba.njit(cache=True, error_model="numpy")(dtw_path)
-            except (RuntimeError, OSError):          # no writable cache: in memory
-                fn = numba.njit(cache=False, error_model="numpy")(dtw_path)
-        _DTW.append(fn)
-    return _DTW[0]
 
 
 def dtw_path(x, y, band):

@@ -49,7 +49,8 @@ def scatter(buf: np.ndarray, dest: np.ndarray, rows: np.ndarray) -> None:
     repeat a pattern (:func:`period`), else one scatter through a byte index. (Measured on a
     30 s ``simulate``, 240 000 rows, 57 MB: the NumPy paths 0.7 s, the pattern search 0.2 s
     of it, since the 50 Hz figure markers break the pattern of the 1 kHz topics.)"""
-    fn = compiled_scatter()
+    from ..model.kernel import compiled
+    fn = compiled(scatter_rows)
     if fn is not None:
         fn(buf, np.ascontiguousarray(dest, np.int64), np.ascontiguousarray(rows, np.uint8))
         return
@@ -71,21 +72,3 @@ def scatter_rows(buf, dest, rows):
         o = dest[i]
         for j in range(L):
             buf[o + j] = rows[i, j]
-
-
-_SCATTER = []          # [compiled scatter_rows, or None without numba]
-
-
-def compiled_scatter():
-    """The compiled :func:`scatter_rows` (numba, cached on disk), or None without numba."""
-    if not _SCATTER:
-        from ..model.kernel import load_numba
-        numba = load_numba()
-        fn = None
-        if numba is not None:
-            try:
-                fn = numba.njit(cache=True)(scatter_rows)
-            except (RuntimeError, OSError):           # no writable cache: in memory
-                fn = numba.njit(cache=False)(scatter_rows)
-        _SCATTER.append(fn)
-    return _SCATTER[0]

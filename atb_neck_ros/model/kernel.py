@@ -189,6 +189,25 @@ def load_numba():
     return numba
 
 
+_COMPILED: dict = {}
+
+
+def compiled(fn, **options):
+    """``fn`` compiled by numba (``njit``, cached on disk next to its module; in memory when
+    that is not writable), made once per process; None without numba. For the helpers other
+    modules compile beside the kernel (the DTW of ISO/TS 18571, the bag writer's scatter)."""
+    if fn not in _COMPILED:
+        numba = load_numba()
+        out = None
+        if numba is not None:
+            try:
+                out = numba.njit(cache=True, **options)(fn)
+            except (RuntimeError, OSError):       # no writable cache location
+                out = numba.njit(cache=False, **options)(fn)
+        _COMPILED[fn] = out
+    return _COMPILED[fn]
+
+
 def _without_blas() -> None:
     """Import numba's array library with scipy's BLAS hidden. ``numba.np.arraymath`` imports
     ``scipy.linalg.cython_blas`` when it loads (on the first compiled call) only to decide
