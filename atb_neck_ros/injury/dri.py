@@ -8,6 +8,7 @@ sample rate; :class:`DRIFilter` is the streaming form and :func:`dri` loops it.
 
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -120,7 +121,7 @@ def _store(key: str, m: tuple) -> tuple:
     if len(updates) <= 256:
         try:
             _STORE.parent.mkdir(exist_ok=True)
-            tmp = _STORE.with_suffix(f".{id(m)}.tmp")
+            tmp = _STORE.with_suffix(f".{os.getpid()}.tmp")      # then one atomic rename
             tmp.write_text(json.dumps({"scipy": got["stamp"], "updates": updates}))
             tmp.replace(_STORE)
         except OSError:
