@@ -123,20 +123,63 @@ def all_quoted():
 
 ELIDE = "…"
 PLACEHOLDERS = {"<time>": r"\d{8}_\d{6}", "<domain>": r"\d+"}
+# a decimal number standing on its own (not part of a name like l7_0.5 or a version 1.2.3)
+DECIMAL = re.compile(r"(?<![\w.])-?\d+\.(\d+)(?:[eE]([-+]?\d+))?(?!\.?\w)")
+
+
+def _decimal_rx(digits, exp):
+    """What a decimal printed with ``digits`` decimals (and an exponent if ``exp``) looks like:
+    the same format, any value."""
+    return (r"(?<![\w.])(-?\d+\.\d{%d}" % digits + (r"[eE][-+]?\d+" if exp else "")
+            + r")(?!\d)")
 
 
 def _pattern(line):
+    """(regex, [(quoted value, unit)]) of a quoted line: the regex matches the text exactly and
+    each decimal number in the same format, capturing it; ``unit`` is one unit in its last
+    printed digit (what :func:`numbers_agree` allows)."""
     parts = re.split("(" + "|".join(map(re.escape, [ELIDE, *PLACEHOLDERS])) + ")", line.strip())
-    rx = "".join(".*?" if p == ELIDE else PLACEHOLDERS.get(p) or re.escape(p) for p in parts)
+    rx, nums = [], []
+    for p in parts:
+        if p == ELIDE:
+            rx.append(".*?")
+        elif p in PLACEHOLDERS:
+            rx.append(PLACEHOLDERS[p])
+        else:
+            k = 0
+            for m in DECIMAL.finditer(p):
+                digits, exp = len(m.group(1)), m.group(2)
+                rx += [re.escape(p[k:m.start()]), _decimal_rx(digits, exp is not None)]
+                nums.append((float(m.group(0)), 10.0 ** (int(exp or 0) - digits)))
+                k = m.end()
+            rx.append(re.escape(p[k:]))
     # a run of spaces matches any run of whitespace (one \s+: consecutive ones backtrack
     # exponentially on a line that does not match)
-    return re.compile(re.sub(r"(?:\\ )+", lambda _: r"\s+", rx) + r"\Z")
+    return re.compile(re.sub(r"(?:\\ )+", lambda _: r"\s+", "".join(rx)) + r"\Z"), nums
+
+
+def numbers_agree(quoted, printed, unit):
+    """A printed decimal agrees with the quoted one within one unit in the last printed digit:
+    both are roundings of values a floating-point sum away from each other, which can straddle
+    a rounding boundary (186.885 prints as 186.88 on one machine, 186.89 on another)."""
+    return abs(float(printed) - quoted) <= unit * (1 + 1e-9)
+
+
+def line_matches(quoted_line, printed_line):
+    """A quoted line and a printed one agree: text (words, integers, punctuation) exactly, a
+    run of spaces as any run of whitespace, ``…`` as any text, and each decimal number in the
+    same format within one unit in its last digit (:func:`numbers_agree`)."""
+    rx, nums = _pattern(quoted_line)
+    m = rx.match(printed_line.strip())
+    return bool(m) and all(numbers_agree(q, got, unit)
+                           for (q, unit), got in zip(nums, m.groups()))
 
 
 def check_quoted(quoted, actual):
     """The quoted output is what the command printed, line for line (blank lines ignored):
     ``…`` inside a line stands for any text, a line that is only ``…`` for any number of lines
-    (progress, a long list), ``<time>`` for a run's time stamp. Raises AssertionError naming
+    (progress, a long list), ``<time>`` for a run's time stamp; a decimal number agrees within
+    one unit in its last printed digit (:func:`line_matches`). Raises AssertionError naming
     the first line that differs."""
     want = [q for q in quoted if q.strip()]
     got = [a for a in (actual.splitlines() if isinstance(actual, str) else actual) if a.strip()]
@@ -146,7 +189,7 @@ def check_quoted(quoted, actual):
             return j == len(got)
         if want[i].strip() == ELIDE:
             return any(match(i + 1, jj) for jj in range(j, len(got) + 1))
-        return j < len(got) and bool(_pattern(want[i]).match(got[j].strip())) and match(i + 1, j + 1)
+        return j < len(got) and line_matches(want[i], got[j]) and match(i + 1, j + 1)
 
     if match(0, 0):
         return
@@ -155,8 +198,7 @@ def check_quoted(quoted, actual):
     for i, q in enumerate(want):
         if q.strip() == ELIDE:
             continue
-        rx = _pattern(q)
-        hits = [jj for jj in range(j, len(got)) if rx.match(got[jj].strip())]
+        hits = [jj for jj in range(j, len(got)) if line_matches(q, got[jj])]
         if not hits:
             raise AssertionError(f"the docs quote {q.strip()!r} (quoted line {i + 1}); the "
                                  f"command printed instead:\n" + "\n".join(got[j:j + 12]))
