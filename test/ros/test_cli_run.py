@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from test.ros.harness import ROOT
+from test.ros.harness import ROOT, call
 
 pytest.importorskip("rclpy")
 ATB_NECK = Path(sys.executable).with_name("atb-neck")
@@ -26,12 +26,8 @@ def test_run_starts_the_node_with_the_params_file(ros_domain, ros_node, tmp_path
                              start_new_session=True)
     try:
         cli = ros_node.create_client(GetParameters, "/atb_neck/get_parameters")
-        assert cli.wait_for_service(timeout_sec=30), log.read_text()
-        fut = cli.call_async(GetParameters.Request(names=["drive_topic"]))
-        import rclpy
-        ex = rclpy.executors.SingleThreadedExecutor(context=ros_node.context)
-        rclpy.spin_until_future_complete(ros_node, fut, executor=ex, timeout_sec=10)
-        assert fut.result().values[0].string_value == "/chest/imu"     # l7_slip's, not default
+        got = call(ros_node, cli, GetParameters.Request(names=["drive_topic"]))
+        assert got.values[0].string_value == "/chest/imu", log.read_text()   # l7_slip's
         p.send_signal(signal.SIGINT)
         assert p.wait(5) == 0, log.read_text()[-2000:]
     finally:

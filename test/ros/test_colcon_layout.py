@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from test.ros.harness import ROOT, Procs
+from test.ros.harness import ROOT, Procs, call
 
 rclpy = pytest.importorskip("rclpy")
 COLCON = Path(sys.executable).with_name("colcon")
@@ -44,10 +44,9 @@ def test_colcon_build_and_run(tmp_path):
         procs.procs.append(proc)
         from rcl_interfaces.srv import GetParameters
         cli = node.create_client(GetParameters, "/atb_neck/get_parameters")
-        assert cli.wait_for_service(timeout_sec=20)
-        fut = cli.call_async(GetParameters.Request(names=["drive_topic"]))
-        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
-        assert fut.result().values[0].string_value == "/seat/imu"
+        # the install has no compiled-kernel cache yet: the node compiles it before it spins
+        got = call(node, cli, GetParameters.Request(names=["drive_topic"]))
+        assert got.values[0].string_value == "/seat/imu"
         # it ran from the colcon install, not from the source tree
         assert procs.sigint(proc, 2.0) == 0, procs.tail(proc)
         out = proc.stdout.read()

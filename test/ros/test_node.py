@@ -125,19 +125,14 @@ def test_fuzzed_drive_never_crashes_or_publishes_nonfinite(ros):
 
 
 def test_live_parameter_change_refused_and_accepted(ros):
-    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.msg import ParameterType
     from rcl_interfaces.srv import SetParameters
     node, procs = ros
     nd = procs.start("-m", "atb_neck_ros.ros.node")
     cli = node.create_client(SetParameters, "/atb_neck/set_parameters")
-    assert cli.wait_for_service(timeout_sec=15)
 
     def set_(name, value):
-        p = Parameter(name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                                      double_value=value))
-        fut = cli.call_async(SetParameters.Request(parameters=[p]))
-        rclpy.spin_until_future_complete(node, fut, timeout_sec=10)
-        return fut.result().results[0]
+        return set_parameter(node, cli, name, ParameterType.PARAMETER_DOUBLE, double_value=value)
 
     bad = set_("effects.slip_joint.k1", -5.0)
     assert not bad.successful and "effects.slip_joint.k1" in bad.reason
