@@ -34,7 +34,7 @@ from .. import bagio
 from ..analysis import gaps as gapsmod
 from ..errors import UserError
 from ..messages import PREDICTED_TOPICS
-from . import isolation, qos
+from . import data_path, isolation, qos
 from .conversions import msg_class
 from .drive_handover import stamp_ns
 
@@ -106,9 +106,12 @@ def record(out, topics=None, all_topics=False, log=print, source=None, custom=No
                                                   raw=True)
 
     def spin_for(seconds):
+        # every message already queued per wake (the node's data path), not one callback
+        # per executor turn: at ~7000 messages/s (--all at 1 kHz) the executor's per-wake
+        # cost left the recorder minutes behind the node on a loaded machine
         end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.01)
+        data_path.spin(executor, lambda: tuple(subs.values()),
+                       stop=lambda: time.monotonic() >= end)
 
     try:
         writer.write_metadata()

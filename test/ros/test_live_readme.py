@@ -24,6 +24,7 @@ from test import docs  # noqa: E402
 TITLE = "Live: add an effect while the bag loops and watch the error fall"
 LONG = ("run", "record", "play", "watch")        # run until Ctrl-C
 FULL_PASS = 300          # scored samples of a pass that covers the pulse (L7: ~590 at 1 kHz)
+CATCH_UP = 600.0         # s for the recorder to hold what the node had done (a loaded machine)
 
 
 def readme_commands(title):
@@ -74,6 +75,56 @@ def _quiet_domain():
         if out == "0":
             return env
     pytest.skip("no quiet DDS domain found")
+
+
+def _node_received(env, timeout=30.0):
+    """The drive samples the node has received so far (its /diagnostics, read on ``env``'s
+    domain by a probe in this process)."""
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from atb_neck_ros import diagnostics as diag
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
+    node = rclpy.create_node("atb_neck_live_probe", context=ctx)
+    got = []
+    node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: got.extend(
+        int(kv.value) for st in m.status if st.name.endswith(diag.STATUS_SUFFIX)
+        for kv in st.values if kv.key == diag.SAMPLES_RECEIVED), 10)
+    executor = rclpy.executors.SingleThreadedExecutor(context=ctx)
+    executor.add_node(node)
+    try:
+        end = time.monotonic() + timeout
+        while not got and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.1)
+    finally:
+        node.destroy_node()
+        ctx.try_shutdown()
+    assert got, f"no /diagnostics from the node in {timeout:.0f} s"
+    return got[-1]
+
+
+def _recorded(bag, topic):
+    """Messages on ``topic`` the running recorder has written (its metadata.yaml, refreshed
+    twice a second)."""
+    import yaml
+    try:
+        info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    except (OSError, yaml.YAMLError, TypeError, KeyError):
+        return 0
+    return sum(int(t["message_count"]) for t in info["topics_with_message_count"] or ()
+               if t["topic_metadata"]["name"] == topic)
+
+
+def _wait_recorded(bag, topic, n, timeout):
+    """Wait until the recording holds ``n`` messages on ``topic``: a recorder on a loaded
+    machine runs seconds behind the node (it takes every message of every topic), and what
+    it has not taken when the player stops is lost."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and _recorded(bag, topic) < n:
+        time.sleep(0.5)
+    got = _recorded(bag, topic)
+    assert got >= n, (f"the recorder holds {got} of the {n} {topic} messages the node had "
+                      f"published {timeout:.0f} s earlier (machine overloaded?)")
 
 
 def _fields(line):
@@ -128,15 +179,20 @@ def test_readme_live_section_as_written(tmp_path):
         after = watch.wait(fallen, 120)
         assert after, (b, watch.lines[-3:])
         print("before:", before[-1], "\nafter:", after[-1])
-        time.sleep(4.0)             # another full loop (1.8 s at --rate 0.5) for the recording
+        # the recording must hold another full loop after the pass that showed the fall (the
+        # one the change landed in may be partial): the node's count now plus a loop, which
+        # the recorder may reach well after the node does (wall time says nothing here)
+        loop = _recorded(docs.ROOT / "bags" / "l7_drop_10g", "/seat/imu")
+        _wait_recorded(tmp_path / "live_session", "/predicted/head/imu",
+                       _node_received(env) + loop, CATCH_UP)
         for verb in ("play", "record", "watch", "run"):      # Ctrl-C in each terminal
             p = long[verb][0]
             assert procs.sigint(p, 10.0) == 0, (verb, "\n".join(long[verb][1].lines[-10:]))
     finally:
         procs.stop_all()
-    for c in cmds[-2:]:                                       # the recording, no config
+    for c in cmds[-2:]:                  # the recording, no config (~20 passes: minutes on a
         p = subprocess.run(_argv(c, tmp_path), cwd=ROOT, capture_output=True, text=True,
-                           timeout=300)
+                           timeout=900)  # loaded machine, where the session also runs longer)
         assert p.returncode == 0, (c, p.stderr[-2000:])
     rows = scores(read_passes(tmp_path / "live_session"))
     # passes after the change carry it (the pass it landed in may never reach onset when the
