@@ -35,10 +35,22 @@ L7_BAG = share_path("bags/l7_drop_10g")   # a reconstruction from published peak
 L7_FITTED = share_path("config/l7_fitted.yaml")
 
 
+_picked: list = []
+
+
 def pick_domain() -> int:
-    """``ATB_NECK_TEST_DOMAIN`` if set, else 120 + pid % 80: unique per concurrent test run."""
-    v = os.environ.get("ATB_NECK_TEST_DOMAIN")
-    return int(v) if v else 120 + os.getpid() % 80
+    """This process's test domain, the same at every call: ``ATB_NECK_TEST_DOMAIN`` if set
+    (plus the pytest-xdist worker's number, gw<N>), else one in 120–199 no other process of
+    ours holds (a lock file, as ``replay`` takes its domain; the first tried is 120 + pid %
+    80), so concurrent test runs and their xdist workers never share one."""
+    if not _picked:
+        v = os.environ.get("ATB_NECK_TEST_DOMAIN")
+        if v:
+            _picked.append(int(v) + int(os.environ.get("PYTEST_XDIST_WORKER", "gw0")[2:] or 0))
+        else:
+            from ..ros.isolation import private_domain
+            _picked.append(private_domain(120, 199))
+    return _picked[0]
 
 
 @dataclass(frozen=True)

@@ -46,3 +46,16 @@ def test_child_dies_with_its_parent():
         time.sleep(0.1)
     assert not _alive(child)
 
+
+
+def test_the_test_domain_is_one_per_process_and_held():
+    """Concurrent test runs, and the xdist workers of one, each get their own domain."""
+    from atb_neck_ros import testing
+    d = testing.pick_domain()
+    assert d == testing.pick_domain()
+    if os.environ.get("ATB_NECK_TEST_DOMAIN"):
+        return                                   # the user's choice, not a held lock
+    assert 120 <= d <= 199
+    p = subprocess.run([sys.executable, "-c", "from atb_neck_ros import testing\n"
+                        "print(testing.pick_domain())"], capture_output=True, text=True)
+    assert p.returncode == 0 and int(p.stdout) != d, (p.stdout, p.stderr)
