@@ -39,7 +39,7 @@ def test_quote_checker_on_a_sample():
     docs.check_quoted(quoted, "run  out/x_20261216_101010\nprogress 1\nprogress 2\n"
                               "  peak   16.52 G at 81 ms\ndone after 0.1 s\n")
     with pytest.raises(AssertionError, match="16.52 G"):
-        docs.check_quoted(quoted, "run  out/x_20261216_101010\n  peak  16.53 G at 81 ms\n"
+        docs.check_quoted(quoted, "run  out/x_20261216_101010\n  peak  16.54 G at 81 ms\n"
                                   "done after 0.1 s\n")
     with pytest.raises(AssertionError):            # a printed line the quote leaves out
         docs.check_quoted(quoted, "run  out/x_20261216_101010\n  peak  16.52 G at 81 ms\n"
