@@ -1,10 +1,10 @@
 """The HTML reports as a user's browser shows them (headless Chromium, test/browser.py): no
 console errors, no None/nan/Python reprs in the visible text, nothing wider than a 1280 px
-window, the abbreviations explained. Four reports: a lab CSV's record diagnosed and
+window, the abbreviations explained. Five reports: a lab CSV's record diagnosed and
 laddered, the same record without seat x (the missing axis said), the L7 reconstruction on
-thesis model (iii) (a pitch rate predicted 0 throughout: no peak to time), and a
-recording's own report from its predicted topics (`atb-neck simulate` writes them, no DDS
-needed)."""
+thesis model (iii) (a pitch rate predicted 0 throughout: no peak to time), a recording's own
+report from its predicted topics (`atb-neck simulate` writes them, no DDS needed), and a
+real volunteer's (NBDL 1635 with the typical model: the record's own frames)."""
 
 import re
 import subprocess
@@ -53,6 +53,9 @@ LAYOUT = """(() => {
 })()"""
 
 
+REPORTS = ("ladder", "nox", "l7", "recording", "volunteer")
+
+
 def _cli(*args):
     p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
                        capture_output=True, text=True, cwd=ROOT, timeout=1200)
@@ -75,12 +78,16 @@ def reports(tmp_path_factory):
     _cli("simulate", ROOT / "bags" / "l7_drop_10g", "--config",
          ROOT / "config" / "l7_fitted.yaml", "-o", d / "rec")
     _cli("report", d / "rec", "-o", d / "recording.html")
-    return {name: d / f"{name}.html" for name in ("ladder", "nox", "l7", "recording")}
+    _cli("import", ROOT / "data" / "nbdl" / "15g" / "nbdl_15g_1635.csv", "--map",
+         ROOT / "config" / "import" / "nbdl.yaml", "-o", d / "volunteer")
+    _cli("report", d / "volunteer", "--config", ROOT / "config" / "nbdl_typical.yaml", "-o",
+         d / "volunteer.html")
+    return {name: d / f"{name}.html" for name in REPORTS}
 
 
 @needs_browser
 @pytest.mark.readme("atb-neck report")
-@pytest.mark.parametrize("name", ["ladder", "nox", "l7", "recording"])
+@pytest.mark.parametrize("name", REPORTS)
 def test_report_reads_clean_in_a_browser(reports, name):
     view = open_html(reports[name], width=1280)
     assert view.console_errors == []
@@ -101,10 +108,12 @@ def test_report_reads_clean_in_a_browser(reports, name):
         assert "Not in the record: seat x" in text and "verdict: no library effect" in text
     if name == "l7":
         assert "no peak" in view.text                     # head pitch rate predicted 0
+    if name == "volunteer":
+        assert "In the record's frames" in text and "head_rotation" in text
 
 
 @needs_browser
-@pytest.mark.parametrize("name", ["ladder", "nox", "l7", "recording"])
+@pytest.mark.parametrize("name", REPORTS)
 def test_report_at_1400_px_breaks_no_word_and_overlaps_no_label(reports, name):
     """At a 1400 px window: no table cell wraps inside a word ('excelle'/'nt', '1.00'/'0'),
     and no two texts of an SVG (the side view's tick labels and its axis label) overlap."""
