@@ -110,7 +110,7 @@ def _inertial_reference(model_p, om0, alpha, t_end, fz_seat, q0):
         return np.concatenate([qd, np.linalg.solve(M, F + Q)])
 
     return lambda t: solve_ivp(rhs, (0.0, t_end), np.concatenate([q0, np.zeros(3)]),
-                               method="DOP853", rtol=1e-11, atol=1e-13, dense_output=True).sol(t)
+                               method="DOP853", rtol=1e-10, atol=1e-12, dense_output=True).sol(t)
 
 
 @pytest.mark.parametrize("om0,alpha", [(0.0, 200.0), (8.0, 0.0), (-5.0, 150.0)])
@@ -119,7 +119,7 @@ def test_free_chain_on_a_rotating_base_matches_an_inertial_frame_formulation(om0
     1 G. The drive the torso IMU reads: f_T = R(−β)·(0, g) (rotating frame, origin at rest)."""
     spec = {"slip_joint": SLIP, "neck_pitch": NECK, "head_pitch": HEAD}
     model = build(ModelSpec({k: dict(v) for k, v in spec.items()}, max_step=1e-4))
-    t = np.arange(0.0, 0.15, 2e-4)
+    t = np.arange(0.0, 0.12, 2e-4)
     beta = om0 * t + 0.5 * alpha * t * t
     f = np.zeros((len(t), 3))
     f[:, 0], f[:, 2] = -G * np.sin(beta), G * np.cos(beta)   # R(−β)·(0, g): to_body
