@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..model.chain import rotate
 from ..model.segments import G
 from .iso18571 import iso18571
 
@@ -46,8 +47,7 @@ def has_orientation(series) -> bool:
 def curves(t, fx, fz, pitch, rate) -> dict:
     """The four record-frame curves from a head IMU's specific force (head frame, m/s²), its
     pitch in the seat frame (rad) and pitch rate (rad/s)."""
-    c, s = np.cos(pitch), np.sin(pitch)
-    sx, sz = fx * c + fz * s, -fx * s + fz * c       # R(ψ)·f (model.chain.rotate, on arrays)
+    sx, sz = rotate(pitch, fx, fz)                   # R(ψ)·f: head frame -> sled axes
     return {"head_ax_sled": sx / G, "head_az_sled": (sz - G) / G,
             "head_alpha": np.gradient(rate, t), "head_rotation": np.degrees(pitch - pitch[0])}
 

@@ -31,6 +31,7 @@ from . import gaps as gapsmod
 from .compare import WINDOW, compare
 from .channels import channels
 from .filters import DEFAULT_CFC
+from .record_frame import head_pitch_of
 from .running_error import residual_noise
 from .runs import Run, injury_of
 
@@ -189,7 +190,7 @@ def _result(head: bagio.Series, sl: slice, others: dict, t_on) -> Result:
     lin, ang, quat = (head.values[k][sl] for k in ("lin", "ang", "quat"))
     data[:, FIELD["head_fx"]], data[:, FIELD["head_fz"]] = lin[:, 0], lin[:, 2]
     data[:, FIELD["head_rate"]] = ang[:, 1]
-    data[:, FIELD["head_pitch"]] = 2.0 * np.arctan2(quat[:, 1], quat[:, 3])   # about +y
+    data[:, FIELD["head_pitch"]] = head_pitch_of(quat)
     if JOINTS in others:
         s, idx = others[JOINTS]
         for part, names in (("position", ("slip", "theta1", "theta2")),

@@ -38,6 +38,7 @@ import numpy as np
 from ..analysis.unmeasured import MARK
 from ..errors import UserError
 from ..model import G
+from ..model.chain import to_body
 from . import checks as ck
 from . import conventions as cv
 from .record import FRAMES, common_span, rate_of, time_zero_entries
@@ -195,13 +196,6 @@ def specific_force(accs: dict, theta: np.ndarray, n: int):
     fixed = f["fixed"] + np.c_[fixed_x, f["body"][:, 1], fixed_z]
     body = f["body"] + np.c_[body_x, f["fixed"][:, 1], body_z]
     return fixed, body
-
-
-def to_body(phi, x, z):
-    """Fixed-axes (x, z) in a frame pitched by φ: R(−φ)·(x, z), the model's ``chain.to_body``
-    on arrays: (x cos φ − z sin φ, x sin φ + z cos φ)."""
-    c, s = np.cos(phi), np.sin(phi)
-    return x * c - z * s, x * s + z * c
 
 
 def unmeasured(topic: str, seg: dict) -> list:

@@ -44,14 +44,16 @@ def pack_chain(seg, free) -> list:
 
 
 def rotate(phi, x, z):
-    """R(φ)·(x, z): rotation about +y (positive φ tips +z toward +x, flexion)."""
-    c, s = math.cos(phi), math.sin(phi)
+    """R(φ)·(x, z): rotation about +y (positive φ tips +z toward +x, flexion); scalars or
+    arrays alike."""
+    c, s = np.cos(phi), np.sin(phi)
     return x * c + z * s, -x * s + z * c
 
 
 def to_body(phi, x, z):
-    """Seat-frame vector expressed in a body frame pitched by φ: R(−φ)·(x, z)."""
-    c, s = math.cos(phi), math.sin(phi)
+    """Seat-frame vector expressed in a body frame pitched by φ: R(−φ)·(x, z); scalars or
+    arrays alike."""
+    c, s = np.cos(phi), np.sin(phi)
     return x * c - z * s, x * s + z * c
 
 
