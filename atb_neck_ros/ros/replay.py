@@ -38,6 +38,8 @@ from . import isolation
 RESIDUAL, DIAGNOSTICS = "/predicted/head/residual", "/diagnostics"
 BRINKLEY = "/predicted/injury/brinkley"         # one per drive sample, like PREDICTED_TOPICS
 DRAIN_TIMEOUT, STALL_TIMEOUT = 600.0, 15.0     # s: at most, and without any progress
+PLAY_WAIT, PLAY_DELAY = 30.0, 0.5              # s: the player's discovery wait and delay
+PLAY_BOUND = PLAY_WAIT + PLAY_DELAY + 5.0      # s beyond the bag's own playing time
 EXIT_CHILD_FAILED, EXIT_INCOMPLETE = 1, 3
 
 
@@ -105,6 +107,12 @@ def _recorded(out: Path) -> dict:
         return {}
 
 
+def _progress(got, expected) -> tuple:
+    """The counts that tell progress: the expected topics' (the node's /diagnostics arrive
+    every 0.2 s whatever happens, and would make a stalled replay look busy)."""
+    return tuple(got.get(t, 0) for t in expected)
+
+
 def _raise_on_signal(*_):
     raise KeyboardInterrupt
 
@@ -162,23 +170,17 @@ def replay(bag_path, cfg_path, out, rate=1.0, domain_id=None, log=print,
         if why:
             raise UserError(why.replace("exited early", "exited at start"))
         log(f"replay: playing {bag_path} ({duration:.2f} s of data at rate {rate})")
-        children["play"] = start([py, "-m", "atb_neck_ros.cli", "play", str(bag_path), "--rate",
-                                  str(rate), "--delay", "0.5", "--wait-timeout", "30",
-                                  "--wait-for", *readers], env, logs / "play.log")
-        t0 = time.monotonic()
-        while children["play"].poll() is None:
-            why = _check_alive({k: p for k, p in children.items() if k != "play"}, logs)
-            if why:
-                problems.append(why)
-                break
-            time.sleep(0.5)
-            el = time.monotonic() - t0
-            if progress is not None:
-                progress(el, duration / rate)
-            else:
-                log(f"replay: {el:5.1f} s elapsed (bag {duration / rate:.1f} s + start-up)")
+        children["play"] = start([py, "-m", "atb_neck_ros.cli", "play", str(bag_path),
+                                  "--rate", str(rate), "--delay", str(PLAY_DELAY),
+                                  "--wait-timeout", str(PLAY_WAIT), "--wait-for", *readers],
+                                 env, logs / "play.log")
+        waited, stopped = _await_player(children, out, expected, logs, duration / rate, log,
+                                        progress)
+        problems += waited
         if not problems:
-            codes["player"] = children.pop("play").returncode
+            # stopped by us: every message recorded, only acknowledgements outstanding
+            codes["player"] = 0 if stopped else children.pop("play").returncode
+            children.pop("play", None)
             problems += _drain(out, expected, children, logs, log)
     finally:
         for name in ("play", "record", "node"):       # the player, then the recorder, last the node
@@ -196,6 +198,43 @@ def replay(bag_path, cfg_path, out, rate=1.0, domain_id=None, log=print,
     return ReplayResult(out, codes, counts, problems)
 
 
+def _await_player(children, out, expected, logs, play_s, log, progress) -> tuple:
+    """While the player runs: progress, and problems. The player ends once every reliable
+    reader has acknowledged its messages (at most ``player.ACK_TIMEOUT``); a reader that never
+    does would hold the replay that long (seen once in five replays on a saturated CPU, 400 s
+    and more). So the recording decides: complete, and the player is stopped (it only waits
+    for acknowledgements; code 0); nothing recorded for ``STALL_TIMEOUT`` s after the player's
+    own bounds (discovery wait, delay, the bag at its rate) and it is a problem (stopped with
+    the others). Returns (problems, stopped: the player was stopped here, complete)."""
+    t0 = time.monotonic()
+    last, last_change = None, t0
+    while children["play"].poll() is None:
+        why = _check_alive({k: p for k, p in children.items() if k != "play"}, logs)
+        if why:
+            return [why], False
+        time.sleep(0.5)
+        now = time.monotonic()
+        el = now - t0
+        if progress is not None:
+            progress(el, play_s)
+        else:
+            log(f"replay: {el:5.1f} s elapsed (bag {play_s:.1f} s + start-up)")
+        got = _recorded(out)
+        if _progress(got, expected) != last:
+            last, last_change = _progress(got, expected), now
+        if all(got.get(t, 0) >= n for t, n in expected.items()):
+            if children["play"].poll() is None:     # still waiting for acknowledgements
+                stop(children["play"])
+                return [], True
+            return [], False
+        if el > PLAY_BOUND + play_s and now - last_change > STALL_TIMEOUT:
+            short = {t: n - got.get(t, 0) for t, n in expected.items() if got.get(t, 0) < n}
+            return [f"the player was still running after {el:.0f} s with nothing new recorded "
+                    f"for {now - last_change:.0f} s; stopped it: still missing "
+                    + ", ".join(f"{t} {n}" for t, n in short.items())], False
+    return [], False
+
+
 def _drain(out, expected, children, logs, log):
     """Wait until the recording holds every expected message (or a timeout); problems."""
     t0 = time.monotonic()
@@ -207,8 +246,8 @@ def _drain(out, expected, children, logs, log):
             log(f"replay: recording complete after {time.monotonic() - t0:.1f} s of draining")
             return []
         now = time.monotonic()
-        if got != last:
-            last, last_change = got, now
+        if _progress(got, expected) != last:
+            last, last_change = _progress(got, expected), now
         why = _check_alive(children, logs)
         if why:
             return [why]

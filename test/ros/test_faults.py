@@ -255,6 +255,47 @@ def test_replay_leaves_nothing_running(tmp_path, how):
 
 HOG = "import time\nend = time.time() + {t}\nwhile time.time() < end:\n    pass\n"
 
+# replay with its player replaced: "publish" plays the bag, then hangs as a player does whose
+# reliable writer is never acknowledged (one replay in five under a saturated CPU waited 400 s
+# there); "silent" hangs without publishing. The replay's bounds are shortened to keep it quick.
+HANGING_PLAYER = """
+import sys
+from atb_neck_ros.ros import replay as r
+mode, real_start = sys.argv[1], r.start
+def start(args, env, log_path):
+    if args[1:4] == ["-m", "atb_neck_ros.cli", "play"]:
+        code = ("import sys, time\\n" + ("from atb_neck_ros.cli import main\\n"
+                "main(sys.argv[1:])\\n" if mode == "publish" else "") + "time.sleep(1000)\\n")
+        args = [args[0], "-c", code, "play", *args[4:]]
+    return real_start(args, env, log_path)
+r.start = start
+r.PLAY_BOUND, r.STALL_TIMEOUT = 2.0, 3.0
+from atb_neck_ros.cli import main
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+@pytest.mark.parametrize("mode", ["publish", "silent"])
+def test_replay_does_not_wait_on_a_player_that_never_ends(tmp_path, mode):
+    """A player that never exits: once the recording holds every expected message the replay
+    stops it and is complete (exit 0); when nothing more is recorded, it says what is missing
+    (exit 3) — bounded either way, never the player's 600 s acknowledgement wait."""
+    t0 = time.monotonic()
+    p = subprocess.run([PY, "-c", HANGING_PLAYER, mode, "replay", BAG, "--config", CFG, "-o",
+                        tmp_path / "rec"], cwd=ROOT, capture_output=True, text=True,
+                       timeout=150)
+    print(f"{mode}: exit {p.returncode} after {time.monotonic() - t0:.1f} s")
+    if mode == "publish":
+        assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-2000:]
+        assert "WARN" not in p.stdout
+        expected = expected_counts(BAG, config.load(CFG).drive_topic)
+        got = bagio.read_bag(tmp_path / "rec")
+        assert {t: len(got.series[t]) for t in expected} == expected
+    else:
+        assert p.returncode == 3, p.stdout[-3000:] + p.stderr[-2000:]
+        assert "WARN: the player was still running after" in p.stdout, p.stdout[-3000:]
+        assert "messages missing from the recording" in p.stdout
+
 
 def test_replay_under_a_saturated_cpu_is_complete_or_says_so(tmp_path):
     """5 replays with a CPU-bound process on every core: each is complete (exit 0), or
