@@ -37,6 +37,7 @@ from .model.effects import REGISTRY, plugins as plugin_loader
 from .model.model import MAX_STEP, ONSET_THRESHOLD
 from .model import segments as segmod
 from .model.segments import L7
+from .topics import HEAD_IMU, SEAT_IMU
 
 NODE_NAME = "atb_neck"
 SCALARS = {  # key -> (default, unit)
@@ -47,7 +48,7 @@ SCALARS = {  # key -> (default, unit)
     "markers.rate": (50.0, "Hz"),        # node: predicted/body figures per second, 0 = none
 }
 MARKERS_MAX_RATE = 1000.0               # Hz: at most one figure per drive sample at 1 kHz
-STRINGS = {"drive_topic": "/seat/imu", "measured_topic": "/head/imu",
+STRINGS = {"drive_topic": SEAT_IMU, "measured_topic": HEAD_IMU,
            "injury.tolerance_set": "fmvss208_h3_50m"}
 
 
@@ -56,8 +57,8 @@ class Config:
     """A loaded config: the model spec, the topics, node settings and disabled effect values."""
 
     spec: ModelSpec = field(default_factory=ModelSpec)
-    drive_topic: str = "/seat/imu"
-    measured_topic: str = "/head/imu"
+    drive_topic: str = SEAT_IMU
+    measured_topic: str = HEAD_IMU
     max_gap: float = 0.05
     tolerance_set: str = "fmvss208_h3_50m"
     warn_fraction: float = 0.2
@@ -328,7 +329,7 @@ def default_config() -> Config:
     else thesis model (iii); the drive stays /seat/imu."""
     path = default_config_path()
     if path is not None:
-        return replace(load(path), drive_topic="/seat/imu", source=f"defaults ({path.name})")
+        return replace(load(path), drive_topic=SEAT_IMU, source=f"defaults ({path.name})")
     return Config(spec=ModelSpec({"slip_joint": {"k1": 8756.34, "c1": 262.690},
                                   "slip_hardening": {"k2": 689476.0}}), source="defaults")
 

@@ -12,6 +12,7 @@ import numpy as np
 
 from .model.effects.base import COORDINATE_NAMES
 from .model.simulator import FIELD
+from .topics import CHEST_IMU, CHEST_POSITION, HEAD_IMU, HEAD_POSITION, SEAT_IMU
 
 PREDICTED_TOPICS = {
     "/predicted/head/imu": "sensor_msgs/msg/Imu",
@@ -20,11 +21,11 @@ PREDICTED_TOPICS = {
     "/predicted/injury/margin": "geometry_msgs/msg/WrenchStamped",
 }
 INPUT_TOPICS = {
-    "/seat/imu": "sensor_msgs/msg/Imu",
-    "/chest/imu": "sensor_msgs/msg/Imu",
-    "/head/imu": "sensor_msgs/msg/Imu",
-    "/head/position": "geometry_msgs/msg/PointStamped",
-    "/chest/position": "geometry_msgs/msg/PointStamped",
+    SEAT_IMU: "sensor_msgs/msg/Imu",
+    CHEST_IMU: "sensor_msgs/msg/Imu",
+    HEAD_IMU: "sensor_msgs/msg/Imu",
+    HEAD_POSITION: "geometry_msgs/msg/PointStamped",
+    CHEST_POSITION: "geometry_msgs/msg/PointStamped",
 }
 _F = FIELD
 

@@ -15,13 +15,15 @@ import numpy as np
 
 from ..errors import UserError
 from ..model import G
+from ..model.segments import IN
 from ..model.chain import mask_target_z
 from .unmeasured import gaps, not_scored
+from ..topics import HEAD_IMU, HEAD_POSITION
 
 UNITS = {"head_fx": "m/s²", "head_fz": "m/s²", "head_rate": "rad/s", "head_disp": "m"}
 OUT_OF_SCOPE = {"head_fy": "lateral (out-of-plane) head acceleration: the planar sagittal "
                 "model cannot predict it"}
-MEASURED_TOPIC = "/head/imu"
+MEASURED_TOPIC = HEAD_IMU
 
 
 @dataclass
@@ -60,7 +62,7 @@ def channels(run, topic: str = MEASURED_TOPIC) -> dict:
         if name in skip:
             continue
         out[name] = Channel(name, UNITS[name], t, meas, _on(res.t, getattr(res, name), t))
-    pos = bag.series.get("/head/position")
+    pos = bag.series.get(HEAD_POSITION)
     if pos is not None and len(pos) > 3:
         keep_p = (pos.t >= lo) & (pos.t <= hi)
         tp, z = pos.t[keep_p], pos.values["point"][keep_p, 2]
@@ -184,4 +186,4 @@ def display(name, v):
         return v / G, "G"
     if UNITS[name] == "rad/s":
         return np.degrees(v), "deg/s"
-    return v / 0.0254, "in"
+    return v / IN, "in"

@@ -7,6 +7,7 @@ from .filters import DEFAULT_CFC
 from .metrics import channel_metrics, failure_windows
 from . import record_frame
 from .runs import field_criteria
+from ..topics import HEAD_IMU
 
 WINDOW = (0.0, 0.30)     # s from the time reference, the span scored
 
@@ -31,7 +32,7 @@ def compare(run, cfc=DEFAULT_CFC, window=WINDOW) -> dict:
         m["noise_sigma"] = sigma
         out["channels"][name] = m
         out["failure_windows"] += failure_windows(ch, sigma, run.t_ref, cfc=cfc)
-    meas = run.bag.series.get("/head/imu")
+    meas = run.bag.series.get(HEAD_IMU)
     if meas is not None and abs(meas.values["lin"][:, 1]).max() > 0:
         out["out_of_scope"]["head_fy"] = OUT_OF_SCOPE["head_fy"]
     out["failure_windows"].sort(key=lambda w: -w["energy"])

@@ -19,6 +19,7 @@ from ..model import ModelSpec, build, simulate
 from ..model.effects import REGISTRY
 from .channels import (channels, floor_of, noise_sigma, quiet_samples, quiet_segment,
                        residual_floor)
+from ..topics import HEAD_IMU
 
 FIT_CHANNELS = ("head_fz", "head_fx", "head_rate")
 WINDOW = (-0.02, 0.30)          # s around the time reference scored by the fit
@@ -116,7 +117,7 @@ def _quiet_problem(run, chs, names) -> Problem:
                    w=None if run.drive_rate is None else run.drive_rate[keep])
 
 
-def make_problem(run, window=WINDOW, topic="/head/imu") -> Problem:
+def make_problem(run, window=WINDOW, topic=HEAD_IMU) -> Problem:
     chs = channels(run, topic)
     t_end = run.t_ref + window[1]
     keep = run.t <= t_end + 0.005

@@ -24,6 +24,7 @@ import numpy as np
 from ..model.chain import rotate
 from ..model.segments import G
 from .iso18571 import iso18571
+from ..topics import HEAD_IMU
 
 WINDOW = (0.050, 0.250)          # s from the record's first sample
 RATE = 1e4                       # Hz, ISO/TS 18571's sampling
@@ -52,7 +53,7 @@ def curves(t, fx, fz, pitch, rate) -> dict:
             "head_alpha": np.gradient(rate, t), "head_rotation": np.degrees(pitch - pitch[0])}
 
 
-def resampled(run, measured_topic: str = "/head/imu", window=WINDOW):
+def resampled(run, measured_topic: str = HEAD_IMU, window=WINDOW):
     """(t s, measured, predicted) of the four curves at ``RATE`` over ``window`` from the
     record's first sample, or None when the record does not measure the head's orientation
     or ends inside the window."""
@@ -71,7 +72,7 @@ def resampled(run, measured_topic: str = "/head/imu", window=WINDOW):
             {k: np.interp(tt, res.t, v) for k, v in pred.items()})
 
 
-def scores(run, measured_topic: str = "/head/imu", window=WINDOW) -> dict | None:
+def scores(run, measured_topic: str = HEAD_IMU, window=WINDOW) -> dict | None:
     """ISO/TS 18571 of the model against the record on the four channels (:func:`resampled`),
     or None where that is None."""
     got = resampled(run, measured_topic, window)

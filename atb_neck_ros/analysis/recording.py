@@ -34,11 +34,12 @@ from .filters import DEFAULT_CFC
 from .record_frame import head_pitch_of
 from .running_error import residual_noise
 from .runs import Run, injury_of
+from ..topics import HEAD_IMU, SEAT_IMU
 
 HEAD = "/predicted/head/imu"
 JOINTS = "/predicted/neck/joint_states"
 LOAD = "/predicted/neck/load"
-MEASURED = "/head/imu"
+MEASURED = HEAD_IMU
 DIAGNOSTICS = "/diagnostics"
 STATUS = diag.STATUS_SUFFIX           # suffix of the node's DiagnosticStatus name
 MAX_GAP = SCALARS["max_gap"][0]       # s, the node's default reset gap
@@ -283,8 +284,8 @@ def passes(bag: bagio.Bag, window=WINDOW, tolerance: str | None = None,
         at_rest = (idx_j >= 0) & np.all(s_j.values["velocity"][idx_j] == 0.0, axis=1)
     starts = boundaries(head.t, head.log_ns, model_changes(stats), at_rest=at_rest)
     models = [int(v.get(diag.MODEL_CHANGES, 0) or 0) for _, v in stats]
-    drive_topic = _vote(stats, "drive_topic") or "/seat/imu"
-    seat = bag.series.get("/seat/imu")
+    drive_topic = _vote(stats, "drive_topic") or SEAT_IMU
+    seat = bag.series.get(SEAT_IMU)
     drive = bag.series.get(drive_topic)
     node_up = stats[0][0] if stats else None
     out, model, change = [], min(models, default=0), ""
@@ -322,7 +323,7 @@ def passes(bag: bagio.Bag, window=WINDOW, tolerance: str | None = None,
             if len(ks) > 1:
                 seat_t, seat_fz = seat.t[ks], seat.values["lin"][ks, 2]
         inj = injury_of(result, tolerance, head.t[sl], seat_t, seat_fz)
-        inj["dri_channel"] = "/seat/imu" if seat_t is not None else None
+        inj["dri_channel"] = SEAT_IMU if seat_t is not None else None
         pass_bag = bagio.Bag(bag.path, bag.topics, series, bag.custom)
         cfg = replace(Config(), drive_topic=drive_topic, source=SOURCE, tolerance_set=tolerance)
         run = Run(pass_bag, cfg, drive_topic, head.t[sl], None, result, inj, t_ref, ref_label)

@@ -31,7 +31,7 @@ METRICS_LEGEND = (
     "throughout); Sprague &amp; Geers M, P, C: magnitude, phase and comprehensive error (0 = "
     "identical); ISO/TS 18571: Z corridor, E<sub>P</sub> phase, E<sub>M</sub> magnitude, "
     "E<sub>S</sub> slope scores and R their weighted rating (each 0..1, 1 = identical; rating "
-    "excellent R &gt; 0.94, good &gt; 0.80, fair &gt; 0.58, else poor). G: 9.80665 m/s².</p>")
+    "excellent R &gt; 0.94, good &gt; 0.80, fair &gt; 0.58, else poor). G: " f"{G} m/s².</p>")
 DIAGNOSIS_LEGEND = (
     "<p class='legend'>ΔBIC: change of the Bayesian information criterion when the effect is "
     "added to the config as given (≤ −10: significant, lower is better; bars are clipped at "

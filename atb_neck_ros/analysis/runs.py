@@ -13,8 +13,10 @@ from ..injury import MODES, dri, margins, nij, tolerance_set
 from ..injury.brinkley import brinkley, brinkley_summary
 from ..injury.risk import risks
 from ..model import G, build, simulate
+from ..model.segments import IN
 from ..model.simulator import Result
 from . import unmeasured
+from ..topics import SEAT_IMU
 
 
 @dataclass
@@ -73,7 +75,7 @@ def run(cfg: Config, bag_path, drive_topic: str | None = None, keep_raw=False,
     model = build(spec or cfg.spec)
     w = cfg.pitch_rate(s)
     result = simulate(model, s.t, s.values["lin"], pitch_rate=w)
-    seat = bag.series.get("/seat/imu")
+    seat = bag.series.get(SEAT_IMU)
     seat_src = seat if seat is not None and len(seat) > 1 else s
     inj = injury_of(result, cfg.tolerance_set, s.t, seat_src.t, seat_src.values["lin"][:, 2])
     inj["dri_channel"] = seat_src.topic
@@ -113,7 +115,7 @@ def summary(r: Run) -> dict:
                          "t_after_onset_ms": None if res.t_on is None else
                          round((t[kz] - res.t_on) * 1e3, 3)},
         "head_fx_peak_abs": {"m_s2": fx_val, "G": fx_val / G, "t_ms": fx_t},
-        "max_compression": {"m": float(res.slip.max()), "in": float(res.slip.max() / 0.0254),
+        "max_compression": {"m": float(res.slip.max()), "in": float(res.slip.max() / IN),
                             "t_ms": _peak(t, res.slip, r.t_ref)[1]},
         "max_head_pitch_abs_deg": float(np.degrees(np.abs(res.head_pitch).max())),
         "neck_load": {

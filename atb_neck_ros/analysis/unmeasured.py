@@ -19,9 +19,10 @@ import json
 from dataclasses import dataclass
 
 import numpy as np
+from ..topics import HEAD_IMU
 
 MARK = "unmeasured"                       # custom_data key written by `atb-neck import`
-HEAD = "/head/imu"
+HEAD = HEAD_IMU
 
 # (field of a topic, the analysis channels it carries): the head IMU's own axes
 HEAD_FIELDS = {"linear_acceleration.x": ("head_fx",), "linear_acceleration.z": ("head_fz",),

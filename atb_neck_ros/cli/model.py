@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ..errors import UserError
 from . import options as opt
+from ..topics import SEAT_IMU
 
 
 BLOCK = 4096          # samples per written chunk: memory stays flat on long bags
@@ -111,7 +112,7 @@ def cmd_simulate(a) -> int:
     if out.exists():
         raise UserError(f"{out}: already exists; refusing to overwrite")
     drive = a.drive or cfg.drive_topic
-    r = run(cfg, a.bag, drive, topics={drive, "/seat/imu"})      # only what the model needs
+    r = run(cfg, a.bag, drive, topics={drive, SEAT_IMU})      # only what the model needs
     custom = dict(r.bag.custom)
     custom["atb_neck_config"] = str(a.config)
     if r.result.t_on is not None:       # the model's onset, for analysis without the config

@@ -90,18 +90,7 @@ def cmd_population(a) -> int:
     doc["anthropometry"] = study.anthropometry_doc(sf, ids)
     doc["loso"] = study.loso_doc(lres["results"])
     doc["left_out"] = [{"name": n, "reason": r} for n, r in skipped]
-    typical = study.typical_segments(doc["anthropometry"],
-                                     [sf.subjects[s].segments for s in ids])
-    tcfg = study.with_values(cfg, {k: doc["parameters"][k]["mean"] for k in keys}, typical)
-    label = "SYNTHETIC cohort: " if synthetic else ""
-    config.dump(tcfg, out / "typical.yaml", header=(
-        f"{label}the population-mean ('typical aircrew') model of {len(ids)} subjects "
-        f"({path.name}), atb-neck population\n"
-        + "".join(f"{k}: geometric mean {doc['parameters'][k]['mean']:.6g} "
-                  f"{units[k]} (between-subject SD of ln {doc['parameters'][k]['sd']:.3f})\n"
-                  for k in keys)
-        + "segments: L7's scaled to the subjects' geometric-mean stature and mass"
-        + (f"\n{sf.provenance}" if sf.provenance else "")))
+    _write_typical(out / "typical.yaml", cfg, doc, sf, ids, keys, units, path)
     _write_subjects_csv(out / "subjects.csv", sf, ids, doc, keys, units)
     figs = _figures(doc, keys, units, out)
     doc["elapsed_s"] = round(time.perf_counter() - t0, 3)
@@ -114,6 +103,24 @@ def cmd_population(a) -> int:
     else:
         _print_summary(doc, keys, units)
     return 0
+
+
+def _write_typical(dest, cfg, doc, sf, ids, keys, units, path):
+    """typical.yaml: the config with the population's typical values and segments."""
+    from .. import config
+    from ..analysis import population_study as study
+    typical = study.typical_segments(doc["anthropometry"],
+                                     [sf.subjects[s].segments for s in ids])
+    tcfg = study.with_values(cfg, {k: doc["parameters"][k]["mean"] for k in keys}, typical)
+    label = "SYNTHETIC cohort: " if doc["synthetic"] else ""
+    config.dump(tcfg, dest, header=(
+        f"{label}the population-mean ('typical aircrew') model of {len(ids)} subjects "
+        f"({path.name}), atb-neck population\n"
+        + "".join(f"{k}: geometric mean {doc['parameters'][k]['mean']:.6g} "
+                  f"{units[k]} (between-subject SD of ln {doc['parameters'][k]['sd']:.3f})\n"
+                  for k in keys)
+        + "segments: L7's scaled to the subjects' geometric-mean stature and mass"
+        + (f"\n{sf.provenance}" if sf.provenance else "")))
 
 
 def _write_subjects_csv(path, sf, ids, doc, keys, units):

@@ -42,6 +42,7 @@ from ..model import G, ModelSpec, build, simulate
 from ..model.effects import REGISTRY
 from ..synth import l7
 from ..synth.pulses import drop_pulse
+from ..topics import SEAT_IMU
 
 COLUMNS = ("dm_kg", "dx_m", "dz_m", "posture_deg", "drive", "head_peak_g", "nij_peak",
            "nij_mode", "margin_axial_N", "margin_moment_Nm", "margin_nij", "margin_dri",
@@ -187,7 +188,7 @@ def bag_drive(path, topic: str, scale_g: float | None = None) -> Drive:
     s = bag.get(topic)
     if s.msgtype != "sensor_msgs/msg/Imu" or len(s) < 2:
         raise UserError(f"{path}: drive topic {topic} is not a usable sensor_msgs/msg/Imu stream")
-    seat = bag.series.get("/seat/imu")
+    seat = bag.series.get(SEAT_IMU)
     seat = seat if seat is not None and len(seat) > 1 else s
     t, f = np.asarray(s.t, float), np.asarray(s.values["lin"], float)
     st, sf = np.asarray(seat.t, float), np.asarray(seat.values["lin"], float)

@@ -24,6 +24,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..model import G
+from ..model.segments import IN
 
 AXES = ("sae_j211", "rep103")
 
@@ -38,7 +39,7 @@ _UNITS = {
     "length_mm": (("mm", "millimetre", "millimeter"), 1e-3),
     "length_m": (("m", "metre", "meter"), 1.0),
     "length_cm": (("cm",), 1e-2),
-    "length_in": (("in", "inch", "inches", '"'), 0.0254),
+    "length_in": (("in", "inch", "inches", '"'), IN),
 }
 _QUANTITY = {"acceleration": "linear_acceleration", "acceleration_si": "linear_acceleration",
              "angular_velocity": "angular_velocity", "angular_velocity_deg": "angular_velocity",

@@ -22,16 +22,17 @@ import numpy as np
 
 from ..errors import UserError
 from .record import Record, SourceChannel
+from ..topics import CHEST_IMU, CHEST_POSITION, HEAD_IMU, HEAD_POSITION, SEAT_IMU
 
-TOPIC_OF = {("HEAD", "AC"): ("/head/imu", "linear_acceleration"),
-            ("HEAD", "AV"): ("/head/imu", "angular_velocity"),
-            ("HEAD", "DS"): ("/head/position", "point"),
-            ("CHST", "AC"): ("/chest/imu", "linear_acceleration"),
-            ("CHST", "AV"): ("/chest/imu", "angular_velocity"),
-            ("CHST", "DS"): ("/chest/position", "point"),
-            ("SEAT", "AC"): ("/seat/imu", "linear_acceleration"),
-            ("SEAT", "AV"): ("/seat/imu", "angular_velocity"),
-            ("SLED", "AC"): ("/seat/imu", "linear_acceleration")}   # only if no SEAT channel
+TOPIC_OF = {("HEAD", "AC"): (HEAD_IMU, "linear_acceleration"),
+            ("HEAD", "AV"): (HEAD_IMU, "angular_velocity"),
+            ("HEAD", "DS"): (HEAD_POSITION, "point"),
+            ("CHST", "AC"): (CHEST_IMU, "linear_acceleration"),
+            ("CHST", "AV"): (CHEST_IMU, "angular_velocity"),
+            ("CHST", "DS"): (CHEST_POSITION, "point"),
+            ("SEAT", "AC"): (SEAT_IMU, "linear_acceleration"),
+            ("SEAT", "AV"): (SEAT_IMU, "angular_velocity"),
+            ("SLED", "AC"): (SEAT_IMU, "linear_acceleration")}   # only if no SEAT channel
 # least processed first: unfiltered, CFC 1000 (two editions), prefiltered > CFC 1000, then
 # ever lower channel classes
 FILTER_PREFERENCE = "0APEBFCGDHLQS"
@@ -108,7 +109,7 @@ def default_map(channels) -> list:
             continue
         topic, field = TOPIC_OF[key]
         groups.setdefault((topic, f"{field}.{code[14].lower()}", code[2:6]), []).append(code)
-    seat_measured = any(k[0] == "/seat/imu" and k[2] == "SEAT" for k in groups)
+    seat_measured = any(k[0] == SEAT_IMU and k[2] == "SEAT" for k in groups)
     entries = []
     for (topic, field, loc), codes in sorted(groups.items()):
         if loc == "SLED" and seat_measured:

@@ -42,9 +42,10 @@ from ..model.chain import to_body
 from . import checks as ck
 from . import conventions as cv
 from .record import FRAMES, common_span, rate_of, time_zero_entries
+from ..topics import CHEST_IMU, HEAD_IMU, SEAT_IMU
 
 KINDS = ("acceleration", "angle", "angular_acceleration", "displacement")
-IMU_TOPICS = ("/seat/imu", "/chest/imu", "/head/imu")
+IMU_TOPICS = (SEAT_IMU, CHEST_IMU, HEAD_IMU)
 AXES_FRAMES = ("fixed", "body")
 GRAVITY = ("removed", "included")
 ANGLE_UNITS = {"deg": np.pi / 180.0, "degree": np.pi / 180.0, "degrees": np.pi / 180.0,
@@ -134,7 +135,7 @@ def parse(mapping: dict, record, gravity_cli: str = "auto") -> tuple[list, str]:
             ent["values"] = cv.j211_to_rep103(ent["axis"], ent["values"])
         entries.append(ent)
     drive = mapping.get("drive_topic")
-    if drive not in ("/seat/imu", "/chest/imu"):
+    if drive not in (SEAT_IMU, CHEST_IMU):
         raise UserError(f"{mapping['_path']}: drive_topic {drive!r} (declare drive_topic: "
                         f"/chest/imu or /seat/imu, the segment that drives the model)")
     if not {("x",), ("z",)} <= {(e["axis"],) for e in entries
@@ -259,7 +260,7 @@ def build(record, mapping: dict, gravity_cli: str, rate_hz, time_zero_s):
                      f"{ck.CFC_INTEGRATE:g} (J211's class for integration to displacement; "
                      f"short spikes such as T1 z contact spikes count filtered); topics keep "
                      f"the unfiltered values; displacements are used for the checks only")
-    if "/head/imu" in segs and segs["/head/imu"]["accs"]:
+    if HEAD_IMU in segs and segs[HEAD_IMU]["accs"]:
         decisions.append(HEAD_POINT_NOTE)
     custom = {"gravity": "/".join(gravity), "gravity_action": action,
               "gravity_reason": "declared in the map", "axes": mapping["axes"],

@@ -36,10 +36,11 @@ from ..model import G
 from . import conventions as cv
 from . import kinematics
 from .record import FRAMES, Record, common_span, rate_of, time_zero_entries
+from ..topics import CHEST_IMU, HEAD_IMU, SEAT_IMU
 
 FIELDS = {"sensor_msgs/msg/Imu": ("linear_acceleration", "angular_velocity"),
           "geometry_msgs/msg/PointStamped": ("point",)}
-DRIVES = ("/seat/imu", "/chest/imu")          # a drive is one of these, linear_acceleration.z
+DRIVES = (SEAT_IMU, CHEST_IMU)          # a drive is one of these, linear_acceleration.z
 VERTICAL = DRIVES                             # non-rotating bodies: gravity is along their z
 IMPACT_G = 2.0           # without a time zero, pre-impact ends where |drive z| first exceeds it
 
@@ -131,8 +132,8 @@ def _apply_gravity(topics: dict, source: str, n: int, rate: float) -> str:
                   f"({', '.join(FRAMES[name] for name in lifted)})")
         for name in lifted:
             topics[name]["linear_acceleration"][:, 2] += G
-        if "/head/imu" in topics and "linear_acceleration" in topics["/head/imu"]:
-            head = topics["/head/imu"]
+        if HEAD_IMU in topics and "linear_acceleration" in topics[HEAD_IMU]:
+            head = topics[HEAD_IMU]
             phi = np.zeros(n)
             if "angular_velocity.y" in head["measured"]:
                 w = head["angular_velocity"][:, 1]
@@ -167,7 +168,7 @@ def build_topics(record: Record, entries: list, axes: str, rate_hz: float | None
         raise UserError(f"{record.source}: no drive channel (/seat/imu or /chest/imu "
                         f"linear_acceleration.z); mapped: {mapped}; record channels: "
                         f"{', '.join(sorted(record.channels)[:30])}")
-    drive = next((e for e in drives if e["topic"] == "/seat/imu"), drives[0])
+    drive = next((e for e in drives if e["topic"] == SEAT_IMU), drives[0])
     chans = {e["source"]: record.channel(e["source"]) for e in entries}
     rates = {n: rate_of(c) for n, c in chans.items()}
     rate = float(rate_hz) if rate_hz else rates[drive["source"]]

@@ -8,9 +8,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import UserError
+from ..topics import CHEST_IMU, CHEST_POSITION, HEAD_IMU, HEAD_POSITION, SEAT_IMU
 
-FRAMES = {"/seat/imu": "seat", "/chest/imu": "chest", "/head/imu": "head",
-          "/head/position": "seat", "/chest/position": "seat"}     # header.frame_id per topic
+FRAMES = {SEAT_IMU: "seat", CHEST_IMU: "chest", HEAD_IMU: "head",
+          HEAD_POSITION: "seat", CHEST_POSITION: "seat"}     # header.frame_id per topic
 UNIFORM_JITTER = 0.01    # sample intervals within 1 % of their median count as uniform
 MIN_OVERLAP = 0.9        # channels must share this fraction of the longest one's duration
 

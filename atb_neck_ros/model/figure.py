@@ -33,11 +33,12 @@ import numpy as np
 
 from .segments import IMU_TO_MASK_TARGET
 from .simulator import FIELD
+from ..topics import CHEST_POSITION, HEAD_POSITION
 
 POINTS = ("t1", "joint", "neck_cg", "oc", "head_imu", "head_cg", "helmet", "mask")
 TRAIL_S = 1.0            # s of head-CG path the figure keeps
 HEAD_RADIUS = 0.085      # m, the drawn head (a sphere about the head's own CG; drawing only)
-MEASURED_TOPICS = {"mask": "/head/position", "chest": "/chest/position"}
+MEASURED_TOPICS = {"mask": HEAD_POSITION, "chest": CHEST_POSITION}
 
 # colours (r, g, b, a): predicted warm, measured blue, as the Foxglove layout's plots
 PREDICTED = (0.96, 0.47, 0.30, 1.0)

@@ -43,7 +43,7 @@ from ..errors import UserError
 from ..injury import DRIFilter, margins, tolerance_set
 from ..injury.brinkley import LEVELS as BRINKLEY_LEVELS, BrinkleyState
 from ..messages import BODY_TOPIC, body_cdr, predicted_fields
-from ..model import build, figure
+from ..model import G, build, figure
 from ..model.effects import plugins as plugin_loader
 from ..model.simulator import FIELD, Simulator
 from . import conversions as conv
@@ -222,13 +222,13 @@ class HeadNeckNode(Node):
         sim = Simulator(self.sim.model, stepping="compiled")   # loads the compiled step
         try:
             for k in range(3):
-                sim.step(k * 1e-3, 0.0, 0.0, 9.80665)
+                sim.step(k * 1e-3, 0.0, 0.0, G)
         except (UserError, ValueError, ZeroDivisionError, OverflowError):
             pass                  # a model without a resting posture: the data path says so
         dri, brinkley = DRIFilter(), BrinkleyState()
         for k in range(3):
-            dri.step(k * 1e-3, 9.80665)
-            brinkley.step(k * 1e-3, 0.0, 0.0, 9.80665)
+            dri.step(k * 1e-3, G)
+            brinkley.step(k * 1e-3, 0.0, 0.0, G)
 
     # -- data path -----------------------------------------------------------------------
     def _keep_pass_error(self):

@@ -47,7 +47,6 @@ STAMPED = {"sensor_msgs/msg/Imu", "sensor_msgs/msg/JointState", "geometry_msgs/m
 EXIT_GAPS = 3
 
 
-
 def source_custom(source) -> dict:
     """custom_data for a recording of the bag ``source``: its own keys under ``source.``."""
     if source is None:
@@ -116,29 +115,7 @@ def record(out, topics=None, all_topics=False, log=print, source=None, custom=No
                        stop=lambda: time.monotonic() >= end)
 
     try:
-        writer.write_metadata()
-        next_discover = next_flush = next_meta = 0.0
-        while not state["stop"]:
-            now = time.monotonic()
-            if now >= next_discover:
-                discover()
-                next_discover = now + 0.2
-            if now >= next_flush:
-                writer.flush()
-                next_flush = now + FLUSH_S
-            if now >= next_meta and state["dirty"]:
-                writer.flush(fsync=True)
-                writer.write_metadata()
-                state["dirty"] = False
-                next_meta = now + METADATA_S
-            spin_for(0.01)
-        # drain what DDS has delivered: until QUIET_S without a message, at most DRAIN_S
-        end = time.monotonic() + DRAIN_S
-        while True:
-            spin_for(0.05)
-            now = time.monotonic()
-            if now >= end or now - state["last_msg"] >= QUIET_S:
-                break
+        _loop(state, writer, discover, spin_for)
         node.destroy_node()
         writer.close()
     except UserError as e:
@@ -154,6 +131,34 @@ def record(out, topics=None, all_topics=False, log=print, source=None, custom=No
         log(line)
     log(f"record: {sum(counts.values())} messages -> {out}")
     return report
+
+
+def _loop(state, writer, discover, spin_for) -> None:
+    """Record until ``state["stop"]``: discover new topics every 0.2 s, flush the open chunk
+    every ``FLUSH_S``, refresh metadata.yaml every ``METADATA_S`` (fsync'ed); then drain what
+    DDS has delivered, until ``QUIET_S`` without a message, at most ``DRAIN_S``."""
+    writer.write_metadata()
+    next_discover = next_flush = next_meta = 0.0
+    while not state["stop"]:
+        now = time.monotonic()
+        if now >= next_discover:
+            discover()
+            next_discover = now + 0.2
+        if now >= next_flush:
+            writer.flush()
+            next_flush = now + FLUSH_S
+        if now >= next_meta and state["dirty"]:
+            writer.flush(fsync=True)
+            writer.write_metadata()
+            state["dirty"] = False
+            next_meta = now + METADATA_S
+        spin_for(0.01)
+    end = time.monotonic() + DRAIN_S
+    while True:
+        spin_for(0.05)
+        now = time.monotonic()
+        if now >= end or now - state["last_msg"] >= QUIET_S:
+            break
 
 
 def _drive_topic(data, logs):

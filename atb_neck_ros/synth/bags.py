@@ -18,6 +18,7 @@ from ..model import FIELD, G, ModelSpec, build, simulate
 from ..model.measurement import apply as apply_measurement, base_excited, linear_measurement
 from . import l7
 from .pulses import bump, drop_pulse
+from ..topics import CHEST_IMU, CHEST_POSITION, HEAD_IMU, HEAD_POSITION, SEAT_IMU
 
 ACC_SIGMA = 0.02 * G        # m/s²
 GYRO_SIGMA = 0.005          # rad/s
@@ -32,9 +33,9 @@ def _imu_noise(rng, n):
 
 def _write(path, rng, t, seat, chest, head_lin, head_ang, custom, positions=None):
     imus = {}
-    for topic, lin, ang, frame in (("/seat/imu", seat, None, "seat"),
-                                   ("/chest/imu", chest, None, "chest"),
-                                   ("/head/imu", head_lin, head_ang, "head")):
+    for topic, lin, ang, frame in ((SEAT_IMU, seat, None, "seat"),
+                                   (CHEST_IMU, chest, None, "chest"),
+                                   (HEAD_IMU, head_lin, head_ang, "head")):
         if lin is None:
             continue
         na, ng = _imu_noise(rng, len(t))
@@ -75,7 +76,7 @@ def write_drop(path, rng, t, f, r, chest_disp, mask_disp, head_y, custom):
     mask = np.array(MASK_TARGET) + np.c_[r.head_dx[k] - r.head_dx[k0], 0 * k, -mask_disp[k]]
     chest_p = np.array(CHEST_TARGET) + np.c_[0 * k, 0 * k, -chest_disp[k]]
     _write(path, rng, t, f, chest, head_lin, head_ang, custom,
-           {"/head/position": (tp, mask), "/chest/position": (tp, chest_p)})
+           {HEAD_POSITION: (tp, mask), CHEST_POSITION: (tp, chest_p)})
 
 
 def l7_lateral(t):

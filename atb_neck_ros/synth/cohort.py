@@ -67,8 +67,8 @@ POPULATION = {
 }
 UNITS = {"k1": "N/m", "k2": "N/m²", "c1": "N·s/m", "omega": "rad/s", "zeta": "1"}
 # (name tag, helmet_mass dm kg, dx m, dz m): three cells of the study's factorial, CG forward
-HELMETS = (("h0", 0.0, 0.0, 0.0), ("h136_254", 1.36, 0.0254, 0.0),
-           ("h273_508", 2.73, 0.0508, 0.0))
+HELMETS = (("h0", 0.0, 0.0, 0.0), ("h136_254", 1.36, IN, 0.0),
+           ("h273_508", 2.73, 2 * IN, 0.0))
 
 
 def _normal_ppf(p):

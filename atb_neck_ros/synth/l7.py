@@ -13,10 +13,9 @@ import numpy as np
 
 from ..model import G, ModelSpec, build, simulate
 from ..model.chain import mask_target_z
-from ..model.segments import IMU_TO_MASK_TARGET
+from ..model.segments import IMU_TO_MASK_TARGET, IN
 from .pulses import bump, drop_pulse
 
-IN = 0.0254
 DT = 1e-3                   # accelerometers, 1 kHz
 DT_LOCAM = 2e-3             # photogrammetry, 500 frames/s
 SEATED, T_IMPACT, T_END = 0.15, 0.15 + 0.145, 0.15 + 0.145 + 0.6
