@@ -12,10 +12,13 @@ spread. This is the linear-Gaussian two-stage model of Davidian & Giltinan (1995
 Models for Repeated Measurement Data", §5.3), with C_i the stage-1 asymptotic covariance.
 
 **Scale.** Stiffness and damping are positive and their spread over people is multiplicative
-(they scale with size; the stage-1 σ grow with the value), so every parameter is modelled as
+(they scale with size; the stage-1 σ grow with the value), so such a parameter is modelled as
 ln(value): y_i = ln θ̂_i with C_i mapped by the delta method, C_log = C / (θ θᵀ). The
 population "mean" reported in the parameter's unit is exp(b): the geometric mean, the
 median subject ("typical aircrew"); the SD is that of ln θ (≈ the coefficient of variation).
+A signed parameter (a neutral angle θ0, whose range admits negative values: ``Param.lower <
+0``) has no logarithm and no multiplicative spread: it is modelled as it is (scale
+"linear"), its mean the arithmetic mean and its SD in its own unit (:func:`to_scale`).
 
 **Estimators and intervals, per parameter** (the marginal model y_ij ~ N(x_i b_j, ω_j² +
 C_i,jj) is exact: a Gaussian's marginal). This is the random-effects meta-analysis model, and
@@ -216,8 +219,9 @@ def select_covariates(y, s2, candidates: dict) -> tuple:
 # -- the population -----------------------------------------------------------------------
 @dataclass
 class Population:
-    """The stage-2 result on ln(value): per-parameter :class:`Marginal` (with its covariate),
-    the GTS correlation and its interval, and the covariance used to draw subjects."""
+    """The stage-2 result on each parameter's scale (ln(value), or the value for a signed
+    one: ``logs``): per-parameter :class:`Marginal` (with its covariate), the GTS correlation
+    and its interval, and the covariance used to draw subjects."""
 
     names: tuple
     marginals: dict                      # name -> Marginal
@@ -225,11 +229,16 @@ class Population:
     covariate_center: dict               # covariate name -> its mean over the subjects
     correlation: np.ndarray
     correlation_ci: np.ndarray
-    loso: dict = field(default_factory=dict)   # name -> {covariate or "none": ln-scale RMS}
+    loso: dict = field(default_factory=dict)   # name -> {covariate or "none": scale RMS}
+    logs: tuple = ()                     # per name: True = ln scale (default: all)
+
+    def __post_init__(self):
+        if not self.logs:
+            self.logs = (True,) * len(self.names)
 
     def log_mean(self, covs: dict | None = None) -> np.ndarray:
-        """ln θ of the population mean subject (covariates at ``covs``; default: the
-        cohort's centre, i.e. the typical subject)."""
+        """The population mean subject on the model scale (ln θ, or θ where not ``logs``;
+        covariates at ``covs``; default: the cohort's centre, i.e. the typical subject)."""
         out = []
         for name in self.names:
             m, c = self.marginals[name], self.covariates[name]
@@ -248,9 +257,24 @@ class Population:
 def to_log(values, cov) -> tuple:
     """(ln θ, delta-method covariance of ln θ) of an estimate θ with covariance ``cov``."""
     v = np.asarray(values, float)
-    if np.any(v <= 0):
+    return to_scale(v, cov, np.ones(v.shape, bool))
+
+
+def to_scale(values, cov, logs) -> tuple:
+    """(y, C_y): ln θ where ``logs`` (delta method, J = diag(1/θ)), θ itself elsewhere (a
+    signed parameter), of an estimate θ with covariance ``cov``."""
+    v, logs = np.asarray(values, float), np.asarray(logs, bool)
+    if np.any(v[logs] <= 0):
         raise ValueError("a parameter estimate is not positive; the log scale needs θ > 0")
-    return np.log(v), np.asarray(cov, float) / np.outer(v, v)
+    j = np.where(logs, 1.0 / np.where(logs, v, 1.0), 1.0)
+    return np.where(logs, np.log(np.where(logs, v, 1.0)), v), \
+        np.asarray(cov, float) * np.outer(j, j)
+
+
+def from_scale(y, logs) -> np.ndarray:
+    """θ of model-scale values ``y`` (exp where ``logs``); rows of ``y`` alike."""
+    y = np.asarray(y, float)
+    return np.where(np.asarray(logs, bool), np.exp(y), y)
 
 
 def combine(estimates) -> tuple:
@@ -274,10 +298,11 @@ def combine(estimates) -> tuple:
 
 
 def fit_population(Y, C, names, covariates: dict | None = None, level: float = LEVEL,
-                   n_boot: int = 200, seed: int = 0) -> Population:
-    """Stage 2 (module docstring) of N subjects' ln-scale estimates ``Y`` (N×k) with
+                   n_boot: int = 200, seed: int = 0, logs=None) -> Population:
+    """Stage 2 (module docstring) of N subjects' model-scale estimates ``Y`` (N×k) with
     covariances ``C`` (N×k×k); ``covariates`` name -> N values (ln stature ratio, ...),
-    each tried per parameter and kept only if it lowers the LOSO error."""
+    each tried per parameter and kept only if it lowers the LOSO error; ``logs`` per name:
+    ln scale (default) or the value (signed parameters)."""
     Y, C = np.asarray(Y, float), np.asarray(C, float)
     n, k = Y.shape
     if n < 2:
@@ -301,4 +326,5 @@ def fit_population(Y, C, names, covariates: dict | None = None, level: float = L
             R[j, :] = R[:, j] = np.nan
             Rci[j, :] = Rci[:, j] = np.nan
             R[j, j] = 1.0
-    return Population(tuple(names), margs, chosen, centre, R, Rci, loso)
+    logs = tuple(bool(v) for v in (np.ones(k, bool) if logs is None else logs))
+    return Population(tuple(names), margs, chosen, centre, R, Rci, loso, logs)

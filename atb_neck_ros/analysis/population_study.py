@@ -76,9 +76,17 @@ def covariates_of(subjects: dict) -> dict:
     return out
 
 
-def stage1(sf, fit_results: list, keys: list) -> tuple:
-    """Per subject (in file order), from its records' fit results: (ids, Y N×k ln scale,
-    C N×k×k, details {sid: {...}}, skipped [(record or subject, reason)])."""
+def log_scales(cfg, keys) -> tuple:
+    """Per key: True = modelled on ln(value); False for a signed parameter (its range admits
+    negative values, ``Param.lower < 0``: a neutral angle θ0), modelled as it is."""
+    return tuple(p.lower >= 0 for _, p in batch.named_params(cfg.spec, keys))
+
+
+def stage1(sf, fit_results: list, keys: list, logs=None) -> tuple:
+    """Per subject (in file order), from its records' fit results: (ids, Y N×k on each
+    key's scale (``logs``: ln, default, or the value), C N×k×k, details {sid: {...}},
+    skipped [(record or subject, reason)])."""
+    logs = np.ones(len(keys), bool) if logs is None else np.asarray(logs, bool)
     by_subject: dict = {}
     skipped = []
     for res in fit_results:
@@ -88,11 +96,11 @@ def stage1(sf, fit_results: list, keys: list) -> tuple:
         doc = res["result"]
         cov = doc.get("covariance")
         vals = np.array([doc["parameters"][k]["value"] for k in keys], float)
-        if cov is None or np.any(vals <= 0) or not np.all(np.isfinite(cov)):
+        if cov is None or np.any(vals[logs] <= 0) or not np.all(np.isfinite(cov)):
             skipped.append((res["name"], "the fit gave no usable covariance or a value at 0 "
                             "(the ln scale needs a positive value)"))
             continue
-        y, c = pop.to_log(vals, np.array(cov, float))
+        y, c = pop.to_scale(vals, np.array(cov, float), logs)
         by_subject.setdefault(res["subject"], []).append((res["name"], y, c, doc))
     ids, Y, C, details = [], [], [], {}
     for sid in sf.subjects:
@@ -116,38 +124,46 @@ def _units(cfg, keys) -> dict:
 
 def population_doc(P: pop.Population, ids, Y, C, keys, units, covs) -> dict:
     """The population.json parameters / correlation / subjects sections."""
-    z = 1.0
-    params = {}
-    for key in keys:
-        m = P.marginals[key]
-        cv = math.sqrt(math.expm1(m.sd ** 2))
-        d = {"unit": units[key], "scale": "ln",
-             "mean": math.exp(m.b[0]), "mean_ci95": [math.exp(v) for v in m.b_ci[0]],
-             "sd": m.sd, "sd_ci95": list(m.sd_ci), "sd_unit": "1 (SD of ln value)",
-             "cv": cv, "cv_ci95": [math.sqrt(math.expm1(v ** 2)) for v in m.sd_ci],
-             "range95": [math.exp(m.b[0] - 1.959964 * m.sd * z),
-                         math.exp(m.b[0] + 1.959964 * m.sd * z)],
-             "covariate": P.covariates[key], "q": m.q, "dof": m.dof,
-             "loso_ln_rms": P.loso.get(key, {})}
-        if P.covariates[key] is not None:
-            d["slope"] = float(m.b[1])
-            d["slope_ci95"] = [float(v) for v in m.b_ci[1]]
-            d["slope_unit"] = f"ln({units[key]}) per unit of {P.covariates[key]}"
-        params[key] = d
+    logs = P.logs or (True,) * len(keys)
+    params = {key: _parameter_doc(P, key, units[key], ln)
+              for key, ln in zip(keys, logs)}
     corr = {a: {b: {"r": _num(P.correlation[i, j]),
                     "ci95": [_num(P.correlation_ci[i, j, 0]), _num(P.correlation_ci[i, j, 1])]}
                 for j, b in enumerate(keys) if j != i} for i, a in enumerate(keys)}
     subjects = {}
     for i, sid in enumerate(ids):
-        v = np.exp(Y[i])
-        sig = v * np.sqrt(np.diag(C[i]))
+        v = pop.from_scale(Y[i], logs)
+        sig = np.where(logs, v, 1.0) * np.sqrt(np.diag(C[i]))
         subjects[sid] = {k: {"value": float(v[j]), "sigma": float(sig[j]), "unit": units[k]}
                          for j, k in enumerate(keys)}
         subjects[sid]["covariates"] = {c: vals[sid] for c, vals in covs.items()}
     return {"parameters": params, "correlation": corr, "subjects": subjects,
-            "names": list(keys), "log_mean": P.log_mean().tolist(),
-            "log_covariance": P.log_cov().tolist(),
+            "names": list(keys), "scales": ["ln" if ln else "linear" for ln in logs],
+            "scale_mean": P.log_mean().tolist(), "scale_covariance": P.log_cov().tolist(),
             "covariate_centre": P.covariate_center}
+
+
+def _parameter_doc(P, key, unit, ln: bool) -> dict:
+    """One parameter's typical value, spread and 95 % intervals in its unit: on the ln
+    scale the geometric mean and the SD of ln (≈ CV); a signed one's mean and SD as they
+    are (no CV)."""
+    m = P.marginals[key]
+    back = math.exp if ln else float
+    d = {"unit": unit, "scale": "ln" if ln else "linear",
+         "mean": back(m.b[0]), "mean_ci95": [back(v) for v in m.b_ci[0]],
+         "sd": m.sd, "sd_ci95": list(m.sd_ci),
+         "sd_unit": "1 (SD of ln value)" if ln else unit,
+         "cv": math.sqrt(math.expm1(m.sd ** 2)) if ln else None,
+         "cv_ci95": [math.sqrt(math.expm1(v ** 2)) for v in m.sd_ci] if ln else None,
+         "range95": [back(m.b[0] - 1.959964 * m.sd), back(m.b[0] + 1.959964 * m.sd)],
+         "covariate": P.covariates[key], "q": m.q, "dof": m.dof,
+         "loso_ln_rms" if ln else "loso_rms": P.loso.get(key, {})}
+    if P.covariates[key] is not None:
+        d["slope"] = float(m.b[1])
+        d["slope_ci95"] = [float(v) for v in m.b_ci[1]]
+        d["slope_unit"] = (f"ln({unit}) per unit of {P.covariates[key]}" if ln else
+                           f"{unit} per unit of {P.covariates[key]}")
+    return d
 
 
 def _num(v):
@@ -198,8 +214,9 @@ def loso_jobs(sf, cfg, ids, Y, C, keys, covs, P_full: pop.Population) -> list:
         keep = np.arange(len(ids)) != i
         sub_cov = {c: v[keep] for c, v in names.items()}
         P = _refit_with(P_full, Y[keep], C[keep], keys, sub_cov)
-        pred = np.exp(P.log_mean({c: covs[c][sid] for c in covs}))
-        models = {"loso": dict(zip(keys, pred)), "own": dict(zip(keys, np.exp(Y[i])))}
+        pred = pop.from_scale(P.log_mean({c: covs[c][sid] for c in covs}), P.logs)
+        models = {"loso": dict(zip(keys, pred)),
+                  "own": dict(zip(keys, pop.from_scale(Y[i], P.logs)))}
         subject = sf.subjects[sid]
         for rec in sf.records:
             if rec.subject != sid:
@@ -233,7 +250,7 @@ def _refit_with(P_full, Y, C, keys, covs) -> pop.Population:
         margs[key] = pop.marginal(Y[:, j], C[:, j, j], x)
     k = len(keys)
     return pop.Population(tuple(keys), margs, dict(P_full.covariates), centre,
-                          np.eye(k), np.stack([np.eye(k)] * 2, axis=-1))
+                          np.eye(k), np.stack([np.eye(k)] * 2, axis=-1), logs=P_full.logs)
 
 
 def loso_doc(results: list) -> dict:

@@ -64,7 +64,8 @@ def cmd_population(a) -> int:
              f"{', '.join(k.split('.', 1)[1] for k in keys)} with {cfg.source} ({engine})")
         try:
             fits = _batch(jobs, out / "fits", a, client, "stage 1, per-record fits")
-            ids, Y, C, details, skipped = study.stage1(sf, fits["results"], keys)
+            logs = study.log_scales(cfg, keys)
+            ids, Y, C, details, skipped = study.stage1(sf, fits["results"], keys, logs)
             for name, why in skipped:
                 _say(f"left out {name}: {why}")
             if len(ids) < 3:
@@ -72,7 +73,8 @@ def cmd_population(a) -> int:
                                 "population needs at least 3")
             covs = study.covariates_of({s: sf.subjects[s] for s in ids})
             cov_arrays = {c: np.array([v[s] for s in ids]) for c, v in covs.items()}
-            P = pop.fit_population(Y, C, keys, cov_arrays, n_boot=a.bootstrap, seed=a.seed)
+            P = pop.fit_population(Y, C, keys, cov_arrays, n_boot=a.bootstrap, seed=a.seed,
+                                   logs=logs)
             _say(f"stage 2: population of {len(ids)} subjects")
             lj = study.loso_jobs(sf, cfg, ids, Y, C, keys, covs, P)
             lres = _batch(lj, out / "loso", a, client, "leave-one-subject-out predictions")
@@ -162,7 +164,8 @@ def estimates_figure(doc, keys, units):
         x = np.arange(len(ids))
         ax.axhspan(*p["range95"], color="tab:blue", alpha=0.15, lw=0,
                    label="95 % of subjects (population)")
-        ax.axhline(p["mean"], color="tab:blue", lw=1.5, label="typical (geometric mean)")
+        ax.axhline(p["mean"], color="tab:blue", lw=1.5, label="typical (geometric mean)"
+                   if p.get("scale", "ln") == "ln" else "typical (mean)")
         ax.axhspan(*p["mean_ci95"], color="tab:blue", alpha=0.25, lw=0,
                    label="typical value's 95 % interval")
         ax.errorbar(x, v, yerr=e, fmt="o", color="k", ms=4, capsize=2, label="subject ± 2σ")
@@ -208,15 +211,28 @@ PARAM_HEADER = ("parameter", "typical", "typical: 95 % interval", "spread: SD of
                 "spread: 95 % interval", "CV", "covariate")
 
 
+def _signed(doc, keys) -> bool:
+    return any(doc["parameters"][k].get("scale") == "linear" for k in keys)
+
+
+def param_header(doc, keys) -> tuple:
+    """PARAM_HEADER; with a signed parameter (its SD in its unit) the spread is "SD"."""
+    if not _signed(doc, keys):
+        return PARAM_HEADER
+    return PARAM_HEADER[:3] + ("spread: SD (of ln, or in unit)",) + PARAM_HEADER[4:]
+
+
 def param_rows(doc, keys, units) -> list:
     """The population table's rows (PARAM_HEADER): each interval beside what it is of."""
     rows = []
     for k in keys:
         p, u = doc["parameters"][k], ("[1]" if units[k] in ("", "1") else units[k])
+        su = "[1]" if p.get("scale", "ln") == "ln" else u
         rows.append((k, f"{p['mean']:.4g} {u}",
                      f"[{p['mean_ci95'][0]:.4g}, {p['mean_ci95'][1]:.4g}] {u}",
-                     f"{p['sd']:.3f} [1]", f"[{p['sd_ci95'][0]:.3f}, {p['sd_ci95'][1]:.3f}]",
-                     f"{p['cv'] * 100:.0f} %", p["covariate"] or "none"))
+                     f"{p['sd']:.3f} {su}", f"[{p['sd_ci95'][0]:.3f}, {p['sd_ci95'][1]:.3f}]",
+                     "—" if p["cv"] is None else f"{p['cv'] * 100:.0f} %",
+                     p["covariate"] or "none"))
     return rows
 
 
@@ -225,8 +241,9 @@ def _print_summary(doc, keys, units):
         print(f"SYNTHETIC cohort: {doc['provenance']}")
     print(f"Population of {doc['n_subjects']} subjects ({doc['n_records']} records): "
           "'typical aircrew' = the geometric mean, spread = the between-subject SD of "
-          "ln(value); 95 % intervals of each")
-    for line in fmt.table(param_rows(doc, keys, units), header=PARAM_HEADER):
+          "ln(value)" + ("; a signed parameter (θ0): its mean and SD as they are"
+                         if _signed(doc, keys) else "") + "; 95 % intervals of each")
+    for line in fmt.table(param_rows(doc, keys, units), header=param_header(doc, keys)):
         print(line)
     corr = doc["correlation"]
     pairs = [(a, b) for i, a in enumerate(keys) for b in keys[i + 1:]]
@@ -234,7 +251,8 @@ def _print_summary(doc, keys, units):
                     + ("n/a" if corr[a][b]["r"] is None else
                        f"{corr[a][b]['r']:+.2f} [{corr[a][b]['ci95'][0]:+.2f}, "
                        f"{corr[a][b]['ci95'][1]:+.2f}]") for a, b in pairs)
-    print(f"  correlation (ln scale, GTS EM, bootstrap 95 %): {txt}")
+    scale = "ln scale, the value for θ0" if _signed(doc, keys) else "ln scale"
+    print(f"  correlation ({scale}, GTS EM, bootstrap 95 %): {txt}")
     s = doc["loso"]["summary"]
     print("Leave-one-subject-out: head z error over −20..300 ms, G (median / max over records)")
     for m in ("loso", "own", "l7"):

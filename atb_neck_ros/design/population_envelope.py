@@ -37,7 +37,7 @@ N_SUBJECTS = 100
 
 @dataclass(frozen=True)
 class PopulationModel:
-    """What population.json says about drawing a subject (ln scale)."""
+    """What population.json says about drawing a subject (each parameter on its scale)."""
 
     names: tuple
     log_mean: np.ndarray
@@ -48,13 +48,20 @@ class PopulationModel:
     anthro_cov: np.ndarray | None
     synthetic: bool
     provenance: str | None
+    logs: tuple = ()          # per name: drawn on ln (True) or as the value (a signed one)
 
 
 def load_population(doc: dict, spec: ModelSpec, source: str = "population.json"):
     """Validate a population.json (``atb-neck population``) against the config's effects."""
     what = "a population file (write one with atb-neck population)"
-    names, mean, cov = env.read_gaussian(doc, spec, source,
-                                         ("names", "log_mean", "log_covariance"), what)
+    # each parameter on its scale (ln, or the value of a signed one); files written before
+    # signed parameters had "log_mean" / "log_covariance", every one on ln
+    keys = ("names", "scale_mean", "scale_covariance") if "scale_mean" in doc else \
+        ("names", "log_mean", "log_covariance")
+    names, mean, cov = env.read_gaussian(doc, spec, source, keys, what)
+    scales = doc.get("scales") or ["ln"] * len(names)
+    if len(scales) != len(names) or not set(scales) <= {"ln", "linear"}:
+        raise UserError(f"{source}: scales do not match {len(names)} parameters")
     params = doc.get("parameters")
     if not isinstance(params, dict):
         raise UserError(f"{source}: not {what}")
@@ -66,13 +73,15 @@ def load_population(doc: dict, spec: ModelSpec, source: str = "population.json")
         am, ac = np.array(a["mean"], float), np.array(a["cov"], float)
     return PopulationModel(names, mean, cov, slopes,
                            dict(doc.get("covariate_centre") or {}), am, ac,
-                           bool(doc.get("synthetic")), doc.get("provenance"))
+                           bool(doc.get("synthetic")), doc.get("provenance"),
+                           tuple(s == "ln" for s in scales))
 
 
 def draw_subjects(pm: PopulationModel, n: int, seed: int = 0, max_tries: int = 200) -> list:
     """``n`` subjects: [(size {height_m, mass_kg} or {}, {effect: {param: value}})], seeded."""
     from ..model.subjects import L7_HEIGHT_M, L7_MASS_KG
     rng = np.random.default_rng(seed)
+    logs = np.array(pm.logs or (True,) * len(pm.names))
     lo = np.array([_param(k).lower for k in pm.names])
     hi = np.array([_param(k).upper for k in pm.names])
     out, tries = [], 0
@@ -92,7 +101,7 @@ def draw_subjects(pm: PopulationModel, n: int, seed: int = 0, max_tries: int = 2
             if key in pm.slopes:
                 c, b = pm.slopes[key]
                 ln[j] += b * (covs.get(c, pm.centre.get(c, 0.0)) - pm.centre.get(c, 0.0))
-        x = np.exp(ln)
+        x = np.where(logs, np.exp(ln), ln)
         if np.all((x >= lo) & (x <= hi)):
             over: dict = {}
             for key, v in zip(pm.names, x):
