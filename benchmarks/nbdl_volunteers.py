@@ -68,9 +68,7 @@ class Record:
         bag = read_bag(bag_path)
         d, m = bag.get(cfg.drive_topic), bag.get(cfg.measured_topic)
         self.name, self.t, self.f, self.w = name, d.t, d.values["lin"], cfg.pitch_rate(d)
-        self.meas = record_frame.curves(m.t, m.values["lin"][:, 0], m.values["lin"][:, 2],
-                                        record_frame.head_pitch_of(m.values["quat"]),
-                                        m.values["ang"][:, 1])
+        self.meas = record_frame.measured_curves(m)
         self.mt = m.t
         lo, hi = record_frame.WINDOW
         self.tt = self.t[0] + np.arange(lo, hi, 1.0 / record_frame.RATE)
@@ -156,16 +154,34 @@ LABELS = {"head_ax_sled": "head x acceleration, sled axes [G]",
           "head_rotation": "head rotation from the initial posture [deg]"}
 
 
+def corridors_of(recs) -> dict | None:
+    """The seven's ARCGen corridors per channel (analysis/corridors.py), or None (with a note)
+    when the optional arcgen-python is not installed."""
+    from atb_neck_ros.analysis import corridors
+    from atb_neck_ros.errors import UserError
+    try:
+        return corridors.record_corridors([(r.mt - r.mt[0], r.meas) for r in recs])
+    except UserError as e:
+        print(f"note: no corridors in the figure: {e}", file=sys.stderr)
+        return None
+
+
 def figure(recs, models, path) -> None:
-    """Four panels, one per channel: the seven measured (grey), their mean (black) and each
-    model driven by each volunteer's own T1 (coloured; one line per volunteer)."""
+    """Four panels, one per channel: the seven measured (grey), their mean (black), their
+    ARCGen ±1 SD corridor over the rated window (shaded) and each model driven by each
+    volunteer's own T1 (coloured; one line per volunteer)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(2, 2, figsize=(12, 8), sharex=True)
     preds = {label: [r.predicted(spec) for r in recs] for label, spec in models.items()}
+    corr = corridors_of(recs)
     for ax, name in zip(axes.flat, NAMES):
         t_ms = (recs[0].mt - recs[0].mt[0]) * 1e3
+        if corr:
+            poly = corr[name].polygon()
+            ax.fill(poly[:, 0] * 1e3, poly[:, 1], color="gold", alpha=0.45, lw=0,
+                    label="their ARCGen corridor (±1 SD, 50–250 ms)")
         for k, r in enumerate(recs):
             ax.plot((r.mt - r.mt[0]) * 1e3, r.meas[name], color="0.6", lw=0.8,
                     label="the seven volunteers, measured" if k == 0 else None)
@@ -182,7 +198,8 @@ def figure(recs, models, path) -> None:
     for ax in axes[1]:
         ax.set_xlabel("time from the record's zero [ms] (shaded: outside the rated window)")
     axes[0, 0].legend(fontsize=8, loc="lower left")
-    fig.suptitle("NBDL 15 G frontal sled tests, seven volunteers (NHTSA database values)")
+    fig.suptitle("NBDL 15 G frontal sled tests, seven volunteers (NHTSA database values); "
+                 "corridors: ARCGen (Hartlen & Cronin 2022)")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)

@@ -52,6 +52,14 @@ def curves(t, fx, fz, pitch, rate) -> dict:
             "head_alpha": np.gradient(rate, t), "head_rotation": np.degrees(pitch - pitch[0])}
 
 
+def measured_curves(series) -> dict:
+    """The four curves of a measured head IMU series that carries its orientation: its
+    specific force, its pitch from the quaternion, its pitch rate (:func:`curves`)."""
+    v = series.values
+    return curves(series.t, v["lin"][:, 0], v["lin"][:, 2], head_pitch_of(v["quat"]),
+                  v["ang"][:, 1])
+
+
 def resampled(run, measured_topic: str = "/head/imu", window=WINDOW):
     """(t s, measured, predicted) of the four curves at ``RATE`` over ``window`` from the
     record's first sample, or None when the record does not measure the head's orientation
@@ -59,8 +67,7 @@ def resampled(run, measured_topic: str = "/head/imu", window=WINDOW):
     m = run.bag.series.get(measured_topic)
     if m is None or not has_orientation(m):
         return None
-    meas = curves(m.t, m.values["lin"][:, 0], m.values["lin"][:, 2],
-                  head_pitch_of(m.values["quat"]), m.values["ang"][:, 1])
+    meas = measured_curves(m)
     res = run.result
     pred = curves(res.t, res.head_fx, res.head_fz, res.head_pitch, res.head_rate)
     t0 = float(min(m.t[0], res.t[0]))

@@ -292,9 +292,12 @@ def field_criteria_html(s: dict) -> str:
     return "".join(parts)
 
 
-def write_report(r, out, ladder: bool = False, progress=None, facts=None) -> Path:
+def write_report(r, out, ladder: bool = False, progress=None, facts=None,
+                 corridors=None) -> Path:
     """Write the HTML report of run ``r`` to ``out``; ``facts`` (a dict, if given) receives
-    what it concluded: the verdict, the metrics' headline and any unmeasured axes."""
+    what it concluded: the verdict, the metrics' headline and any unmeasured axes;
+    ``corridors`` {channel: Corridor}: a group's response corridors in the record-frame
+    section (analysis/corridors.py)."""
     from .runs import summary
     progress = progress or (lambda m: None)
     cmp_ = compare(r)
@@ -315,7 +318,12 @@ def write_report(r, out, ladder: bool = False, progress=None, facts=None) -> Pat
         parts.append("<p>Out of model scope (not failures): " + "; ".join(
             f"{k}: {html.escape(v)}" for k, v in cmp_["out_of_scope"].items()) + "</p>")
     if cmp_.get("record_frame"):
-        parts.append(record_frame_html(r, cmp_["record_frame"]))
+        parts.append(record_frame_html(r, cmp_["record_frame"], corridors))
+        if corridors and facts is not None:
+            from . import record_frame
+            from .report_record_frame import inside_fractions
+            facts["corridor_inside"] = inside_fractions(
+                *record_frame.resampled(r, r.cfg.measured_topic), corridors)
     parts.append("<h2>Channels</h2>" + "".join(_plot_channels(r, cmp_)))
     parts.append(side_view_html(r, cmp_))              # animated side view (report_motion.py)
     inj = s["injury"]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -311,14 +312,42 @@ def cmd_report(a) -> int:
         return 0
     cfg, r = _run(a)
     facts = {}
+    corr = _corridors(a.corridors, cfg, r) if a.corridors else None
     write_report(r, a.output, ladder=a.ladder, progress=lambda m: print(f"report: {m}",
                                                                         file=sys.stderr),
-                 facts=facts)
+                 facts=facts, corridors=corr)
+    for name, (m, p) in facts.get("corridor_inside", {}).items():
+        print(f"report: {name:14s} inside the corridor: measured {m * 100:3.0f} %, model "
+              f"{p * 100:3.0f} % of the window's samples", file=sys.stderr)
     print(f"report: wrote {a.output}", file=sys.stderr)
     if a.json:
         print(json.dumps(_jsonable({"output": str(a.output), "bag": str(a.bag),
                                     "config": cfg.source, **facts}), indent=2))
     return 0
+
+
+def _corridors(bags, cfg, r) -> dict:
+    """ARCGen corridors (analysis/corridors.py) of the record-frame channels of ``bags``'
+    measured head (the config's measured topic), for the report of run ``r``."""
+    from ..analysis import corridors, record_frame
+    from ..bagio import read_bag
+    topic = cfg.measured_topic
+    m = r.bag.series.get(topic)
+    if m is None or not record_frame.has_orientation(m):
+        raise UserError(f"--corridors: {r.bag.path} does not measure the head's orientation "
+                        f"on {topic}: the report has no record-frame section to draw them in")
+    recs = []
+    for b in bags:
+        s = read_bag(b, topics={topic}).series.get(topic)
+        if s is None or not record_frame.has_orientation(s):
+            raise UserError(f"--corridors {b}: no measured head orientation on {topic}")
+        recs.append((s.t - s.t[0], record_frame.measured_curves(s)))
+    lo, hi = (v * 1e3 for v in record_frame.WINDOW)
+    print(f"report: corridors of {len(recs)} records (ARCGen arc-length corridors, ±1 SD, "
+          f"{lo:.0f}–{hi:.0f} ms from each record's zero)", file=sys.stderr, flush=True)
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(min(4, os.cpu_count() or 1)) as pool:   # one channel each
+        return corridors.record_corridors(recs, map_=pool.map)
 
 
 def cmd_ladder(a) -> int:
@@ -414,5 +443,9 @@ def add_commands(sub) -> None:
                            help="HTML file to write (self-contained: figures inline)")
             s.add_argument("--ladder", action="store_true", help="add the diagnose -> add "
                            "ladder (slow: one diagnosis per step)")
+            s.add_argument("--corridors", nargs="+", metavar="BAG", help="draw the response "
+                           "corridors of these records (e.g. a group of volunteers, this one "
+                           "included or not) behind the record-frame curves: ARCGen, needs "
+                           "the optional arcgen-python (atb_neck_ros[corridors])")
         opt.add_json(s)
         s.set_defaults(func=fn)
