@@ -16,7 +16,8 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test", "test.*"]),
-    package_data={"atb_neck_ros": ["injury/tolerances.yaml", "design/guidance.yaml"]},
+    package_data={"atb_neck_ros": ["injury/tolerances.yaml", "design/guidance.yaml",
+                                   "design/usaarl_hsm.yaml"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
@@ -29,7 +30,9 @@ setup(
     # optional: `atb-neck import` of ISO-MME / TDMS records, and `atb-neck view` (Foxglove).
     # pyisomme pins numpy 1.26; ./scripts/venv installs it without those pins.
     extras_require={"import": ["pyisomme", "npTDMS"], "foxglove": ["foxglove-sdk"],
-                    "dask": ["dask", "distributed"]},
+                    "dask": ["dask", "distributed"],
+                    # GPL-3.0: optional, imported only when corridors are asked for
+                    "corridors": ["arcgen-python"]},
     zip_safe=True,
     maintainer="atb_neck_ros developers",
     maintainer_email="atb-neck@example.invalid",

@@ -63,8 +63,7 @@ def cmd_envelope(a) -> int:
     cg_x = env.parse_grid(a.cg_x, "--cg-x")
     cg_z = env.parse_grid(a.cg_z, "--cg-z")
     # the grid is in --cg-frame; the helmet_mass effect takes offsets from the head CG
-    dx = np.round(frames.to_head_cg(frame, cg_x, 0.0, oc_cg)[0], 12)
-    dz = np.round(frames.to_head_cg(frame, 0.0, cg_z, oc_cg)[1], 12)
+    dx, dz = frames.grid_to_head_cg(frame, cg_x, cg_z, oc_cg)
     for vals, name, flag in ((dm, "dm", "--mass"), (dx, "dx", "--cg-x"), (dz, "dz", "--cg-z")):
         p = hm.param(name)
         what = flag if frame == "head_cg" or name == "dm" else \
@@ -93,7 +92,7 @@ def cmd_envelope(a) -> int:
     else:
         topic = a.drive or cfg.drive_topic
         scales = _floats(a.scale, "--scale") if a.scale else [None]
-        drives = [env.bag_drive(a.drive_bag, topic, s) for s in scales]
+        drives = [env.bag_drive(a.drive_bag, topic, s, cfg.drive_rotation) for s in scales]
         from .. import bagio
         from ..analysis.unmeasured import gaps
         for g in gaps(bagio.read_bag(a.drive_bag, topics={topic}), topic):
@@ -197,7 +196,8 @@ def cmd_envelope(a) -> int:
                          "cases": hc}
     if risk_doc is not None:
         doc["risk"]["limit"] = risk_doc
-    doc["guidance"] = _guidance(lims, oc_cg, cfg.spec.effects.get("helmet_mass"))
+    doc["guidance"] = _guidance(lims, oc_cg, cfg.spec.effects.get("helmet_mass"),
+                                cfg.spec.segments)
     prov = {d.provenance for d in drives if d.provenance}
     if prov:
         doc["provenance"] = sorted(prov)
@@ -229,11 +229,12 @@ def _risk_limit(lims, rows, curve, p) -> dict:
     return doc
 
 
-def _guidance(lims, oc_cg, own_helmet) -> dict:
+def _guidance(lims, oc_cg, own_helmet, segments) -> dict:
     """Each published guide (design/guidance.yaml) against the neck-only limit lines."""
     from ..design import guidance
     own = None if own_helmet is None else (own_helmet["dm"], own_helmet["dx"], own_helmet["dz"])
-    return {name: guidance.compare(g, lims, oc_cg, own)
+    l7 = guidance.carries_l7_helmet(segments)
+    return {name: guidance.compare(g, lims, oc_cg, own, l7_helmet=l7)
             for name, g in guidance.guides().items()}
 
 

@@ -287,16 +287,19 @@ def cmd_population_envelope(a) -> int:
         raise UserError(f"{out}: exists and is not empty; refusing to overwrite")
     pm = penv.load_population(doc, cfg.spec, str(src))
     base = env.base_spec(cfg.spec)
+    from ..design import frames
+    frame = frames.check_frame(a.cg_frame)
+    oc_cg = base.segments.oc_to_head_cg
     dm = env.parse_grid(a.mass, "--mass")
-    dx = env.parse_grid(a.cg_x, "--cg-x")
-    dz = env.parse_grid(a.cg_z, "--cg-z")
+    dx, dz = frames.grid_to_head_cg(frame, env.parse_grid(a.cg_x, "--cg-x"),
+                                    env.parse_grid(a.cg_z, "--cg-z"), oc_cg)
     from ..model.effects import REGISTRY
     for vals, name, flag in ((dm, "dm", "--mass"), (dx, "dx", "--cg-x"), (dz, "dz", "--cg-z")):
         p = REGISTRY["helmet_mass"].param(name)
         opt.check_range(vals, p.lower, p.upper, flag, p.unit)
     if a.drive_bag:
         topic = a.drive or cfg.drive_topic
-        drives = [env.bag_drive(a.drive_bag, topic)]
+        drives = [env.bag_drive(a.drive_bag, topic, rotating=cfg.drive_rotation)]
     else:
         drives = [env.parse_pulse(p) for p in (a.pulse or ["10"])]
     joint = env.posture_joint(base, a.posture_joint)
@@ -312,6 +315,9 @@ def cmd_population_envelope(a) -> int:
     rows = penv.run(sweep, a.jobs, fmt.RunsProgress("envelope --population"))
     out.mkdir(parents=True, exist_ok=True)
     lines = _limit_lines(rows, l7_rows, a.fraction)
+    for ln in lines:
+        ln["cg_x_m"], ln["cg_z_m"] = (round(float(v), 12) + 0.0 for v in frames.from_head_cg(
+            frame, ln["dx_m"], ln["dz_m"], oc_cg))
     _write_cases_csv(out / "population_cases.csv", rows, subjects)
     res = {"population": str(src), "config": str(cfg_path), "synthetic": pm.synthetic,
            "provenance": pm.provenance, "fraction": a.fraction,
@@ -325,8 +331,12 @@ def cmd_population_envelope(a) -> int:
            "grid": {"dm_kg": list(map(float, dm)), "dx_m": list(map(float, dx)),
                     "dz_m": list(map(float, dz))},
            "drives": [d.describe() for d in drives], "limits": lines,
+           "cg_frame": {"name": frame, "means": frames.DESCRIBE[frame]},
+           "guidance": penv.guidance_of(lines, oc_cg, cfg.spec.segments),
            "elapsed_s": round(time.perf_counter() - t0, 3)}
     (out / "population_envelope.json").write_text(json.dumps(res, indent=2) + "\n")
+    from ..design.plots import hsm_figure
+    res["figures"] = [str(hsm_figure(res, out / "helmet_guidance_tragion.png"))]
     if a.json:
         print(json.dumps(res, indent=2))
         return 0
@@ -402,11 +412,19 @@ def _print_envelope(res, pm, n_subjects, out):
         own = p["subject_limits_kg"]
         spread = "" if own["min"] == own["max"] else \
             f"; subjects' own limits {_kg(own['min'])} .. {_kg(own['max'])}"
-        print(f"  {ln['criteria']:12s} {ln['drive']:12s} dx {ln['dx_m'] * 100:5.2f} cm  dz "
-              f"{ln['dz_m'] * 100:5.2f} cm: population {population_limit_text(p, lightest)}"
+        frame = res["cg_frame"]["name"]
+        where = (f"dx {ln['dx_m'] * 100:5.2f} cm  dz {ln['dz_m'] * 100:5.2f} cm"
+                 if frame == "head_cg" else f"cg ({frame}) x {ln['cg_x_m'] * 100:5.2f} cm  z "
+                 f"{ln['cg_z_m'] * 100:5.2f} cm")
+        print(f"  {ln['criteria']:12s} {ln['drive']:12s} {where}: population "
+              f"{population_limit_text(p, lightest)}"
               f"{spread}; L7 only {l7_limit_text(ln['l7_only'], lightest)}")
-    print(f"wrote {out / 'population_envelope.json'}, {out / 'population_cases.csv'} in "
-          f"{res['elapsed_s']:.1f} s")
+    for who, doc in res["guidance"].items():
+        for name, g in doc.items():
+            print(f"  {who} vs {name}: " + (g.get("where") or g["verdict"])
+                  + ("" if g["verified"] else " (guide unverified)"))
+    print(f"wrote {out / 'population_envelope.json'}, {out / 'population_cases.csv'}, "
+          + ", ".join(res.get("figures", [])) + f" in {res['elapsed_s']:.1f} s")
 
 
 def _criteria_words(counts: dict) -> str:

@@ -117,11 +117,19 @@ class Drive:
     provenance: str | None = None
     beta: dict | None = None      # {level: max β} (injury.brinkley)
     beta_level: str = "low"
+    pitch_rate: np.ndarray | None = None   # rad/s: the driven segment pitches with it (a
+    #                                        config's drive_rotation, design.md §4.5)
 
     def describe(self) -> dict:
         out = {"name": self.name, "source": self.source, "seat_peak_G": self.peak_g,
                "dri": self.dri, "samples": len(self.t),
-               "brinkley_beta": self.beta, "brinkley_level": self.beta_level}
+               "brinkley_beta": self.beta, "brinkley_level": self.beta_level,
+               "rotating": self.pitch_rate is not None}
+        if self.pitch_rate is not None:
+            rot = np.concatenate([[0.0], np.cumsum(0.5 * (self.pitch_rate[1:]
+                                                          + self.pitch_rate[:-1])
+                                                   * np.diff(self.t))])
+            out["driven_segment_rotation_max_deg"] = float(np.degrees(np.abs(rot).max()))
         if self.provenance:
             out["provenance"] = self.provenance
         return out
@@ -180,8 +188,9 @@ def scale_pulse(f, seat_fz, peak_g):
     return f, up(np.asarray(seat_fz, float))
 
 
-def bag_drive(path, topic: str, scale_g: float | None = None) -> Drive:
-    """A bag's drive topic (DRI from its /seat/imu when present), optionally scaled."""
+def bag_drive(path, topic: str, scale_g: float | None = None, rotating: bool = False) -> Drive:
+    """A bag's drive topic (DRI from its /seat/imu when present), optionally scaled;
+    ``rotating`` (a config's ``drive_rotation``): with its IMU's pitch rate."""
     from .. import bagio
     bag = bagio.read_bag(path)
     s = bag.get(topic)
@@ -199,8 +208,11 @@ def bag_drive(path, topic: str, scale_g: float | None = None) -> Drive:
         f, _ = scale_pulse(f, sz, scale_g)       # the drive by the seat's factor
         sf, sz = scale_pulse(sf, sz, scale_g)
         name += f"_x{scale_g:g}G"
+    if rotating and scale_g is not None:
+        raise UserError("--scale: a rotating drive (drive_rotation) cannot be scaled")
+    w = np.asarray(s.values["ang"][:, 1], float) if rotating else None
     return Drive(name, t, f, dri(st, sz)[0], float(sz.max() / G - 1.0), str(path),
-                 bag.custom.get("provenance"), beta=_beta(st, sf))
+                 bag.custom.get("provenance"), beta=_beta(st, sf), pitch_rate=w)
 
 
 # -- cases ---------------------------------------------------------------------------------
@@ -293,7 +305,7 @@ def case_row(result, inj: dict, case: Case, drive: Drive) -> dict:
 
 def run_case(spec: ModelSpec, case: Case, drive: Drive, tol_name: str) -> dict:
     """Simulate one case (the model built from ``spec``, see :func:`case_spec`) → its row."""
-    result = simulate(build(spec), drive.t, drive.f)
+    result = simulate(build(spec), drive.t, drive.f, pitch_rate=drive.pitch_rate)
     return case_row(result, injury_of(result, tol_name, drive.t), case, drive)
 
 

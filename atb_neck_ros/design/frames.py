@@ -82,3 +82,12 @@ def anatomical_to_frame(frame: str, x, z, oc_to_head_cg=L7.oc_to_head_cg):
     """A point given from the anatomical origin → ``frame``."""
     x0, z0 = _origin("tragion", oc_to_head_cg)
     return from_head_cg(frame, x - x0, z - z0, oc_to_head_cg)
+
+
+def grid_to_head_cg(frame: str, xs, zs, oc_to_head_cg=L7.oc_to_head_cg):
+    """An envelope's CG grid given in ``frame`` (x values, z values) → the helmet_mass
+    effect's offsets from the head CG (dx values, dz values), rounded to 1e-12 m."""
+    import numpy as np
+    dx = np.round(to_head_cg(frame, np.asarray(xs, float), 0.0, oc_to_head_cg)[0], 12)
+    dz = np.round(to_head_cg(frame, 0.0, np.asarray(zs, float), oc_to_head_cg)[1], 12)
+    return dx, dz

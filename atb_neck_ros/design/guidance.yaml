@@ -19,26 +19,6 @@ usaf_fixed_wing:
   x_m: [-0.020, 0.013]            # 2.0 cm aft to 1.3 cm forward of the condyles
   z_m: [0.013, 0.038]             # 1.3 to 3.8 cm above the condyles
   digitising: "none: numbers as quoted, to the 0.1 cm and 1 lb they are given in"
-usaarl_performance:
-  title: "USAARL HSM performance curve (rotary wing): mass vs CG offset"
-  source: "McEntire & Shanahan 1998, USAARL Report 98-14; reproduced in Rash et al. 2009, ch. 17"
-  verified: false
-  checked: >-
-    Not digitised: no copy of the report or of the chapter's figure could be read here (searched:
-    USAARL 98-14, Rash et al. 2009 ch. 17, Estep et al. 2019 Mil. Med. 184 Suppl. 1, which
-    compares helmets against these curves). No point is given rather than a guessed one.
-  frame: tragion
-  kind: curve
-  axis: z                         # the offset the curve is drawn against
-  points: []                      # [[offset_m, mass_kg], ...] when digitised
-  digitising: "not digitised"
-usaarl_acute_injury:
-  title: "USAARL HSM acute injury risk curve (rotary wing crash): mass vs CG offset"
-  source: "McEntire & Shanahan 1998, USAARL Report 98-14; reproduced in Rash et al. 2009, ch. 17"
-  verified: false
-  checked: "Not digitised (as usaarl_performance)."
-  frame: tragion
-  kind: curve
-  axis: z
-  points: []
-  digitising: "not digitised"
+# The USAARL head-supported-mass curves (McEntire & Shanahan 1998, USAARL 98-14, as reproduced
+# in Rash et al. 2009 ch. 17 Fig. 17-11) are read from usaarl_hsm.yaml beside this file: a third
+# party's digitisation of the published figure, not the primary report (design/guidance.py).

@@ -168,3 +168,78 @@ def guidance_figures(guidance: dict, out_dir, frame: str = "head_cg") -> list:
         plt.close(fig)
         paths.append(path)
     return paths
+
+
+def hsm_figure(res: dict, path) -> Path:
+    """The helmet question in the tragion frame (a population envelope's result ``res``):
+    left, the head-supported mass allowed vs its CG forward of the tragion — the USAARL
+    longitudinal curve, the USAF fixed-wing box (moved from the condyles) and the model's
+    neck-only limit (the population's, solid; the config's own model, dashed) per CG height;
+    right, CG height vs mass — the USAARL vertical curve and the same limits per CG forward.
+    The USAARL curves are labelled as a third party's digitisation of the published figure."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Rectangle
+
+    from . import frames
+    from .guidance import guides
+    g = guides()
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 7.4))
+    lon, ver, box = g["usaarl_longitudinal"], g["usaarl_vertical"], g["usaf_fixed_wing"]
+    third = "a third party's digitisation of Rash et al. 2009\nFig. 17-11, ±3 mm / ±0.1 kg: not the primary report"
+    p = np.array(lon.points)
+    ax.plot(p[:, 0] * 1e3, p[:, 1], "r-", lw=2, label=f"USAARL longitudinal curve ({third})")
+    q = np.array(ver.points)
+    bx.plot(q[:, 1], q[:, 0] * 1e3, "r-", lw=2, label=f"USAARL vertical curve ({third})")
+    bx.plot([0, q[-1, 1]], [q[-1, 0] * 1e3] * 2, "r-", lw=2)        # the flat part
+    ox, oz = frames.OC_ANATOMICAL                                   # condyles → tragion
+    bxl, bzl = (np.array(box.x_m) + ox) * 1e3, (np.array(box.z_m) + oz) * 1e3
+    words = (f"USAF fixed-wing box (quoted, unverified): ≤ {box.mass_max_kg:.2f} kg, CG "
+             f"{bzl[0]:.0f}–{bzl[1]:.0f} mm up")
+    ax.add_patch(Rectangle((bxl[0], 0), bxl[1] - bxl[0], box.mass_max_kg, fill=False, ec="k",
+                           lw=1.5, ls="--", label=words))
+    bx.add_patch(Rectangle((0, bzl[0]), box.mass_max_kg, bzl[1] - bzl[0], fill=False, ec="k",
+                           lw=1.5, ls="--", label=words.replace("CG", f"CG x {bxl[0]:.0f}–"
+                                                                    f"{bxl[1]:.0f} mm,")))
+    for who, ls in (("population", "-"), ("config_only", "--")):
+        pts = [r for r in res["guidance"][who]["usaarl_longitudinal"]["points"]
+               if r.get("model_hsm_kg") is not None]
+        label = (f"{res['fraction'] * 100:g} % of the population" if who == "population"
+                 else "the typical model alone")
+        mk = "^" if all(r["beyond_grid"] for r in pts) else "o"
+        for k, z in enumerate(sorted({r["cg_z_m"] for r in pts})):
+            rr = sorted((r for r in pts if r["cg_z_m"] == z), key=lambda r: r["hsm_cg_x_m"])
+            ax.plot([r["hsm_cg_x_m"] * 1e3 for r in rr], [r["model_hsm_kg"] for r in rr],
+                    ls, marker=mk, ms=4, color=f"C{k}", lw=1.2,
+                    label=(f"model limit, {label}, CG {z * 1e3:.0f} mm up"
+                           if who == "population" else
+                           "dashed: the typical model alone" if k == 0 else None))
+        for k, x in enumerate(sorted({r["cg_x_m"] for r in pts})):
+            rr = sorted((r for r in pts if r["cg_x_m"] == x), key=lambda r: r["hsm_cg_z_m"])
+            bx.plot([r["model_hsm_kg"] for r in rr], [r["hsm_cg_z_m"] * 1e3 for r in rr],
+                    ls, marker=mk, ms=4, color=f"C{k + 4}", lw=1.2,
+                    label=(f"model limit, {label}, CG {x * 1e3:.0f} mm forward"
+                           if who == "population" else
+                           "dashed: the typical model alone" if k == 0 else None))
+    drive = res["drives"][0]["name"]
+    ax.set_xlabel("head-supported mass CG forward of the tragion [mm]")
+    ax.set_ylabel("head-supported mass allowed [kg]")
+    bx.set_xlabel("head-supported mass [kg]")
+    bx.set_ylabel("CG above the tragion [mm]")
+    top = 1.15 * max([3.0] + [r.get("model_hsm_kg") or 0.0 for who in res["guidance"].values()
+                              for r in who["usaarl_longitudinal"]["points"]])
+    for a_ in (ax, bx):
+        a_.legend(fontsize=6.5, loc="upper center", bbox_to_anchor=(0.5, -0.13))
+        a_.grid(alpha=0.3)
+    ax.set_ylim(0, top)
+    bx.set_xlim(0, top)
+    hsm = res["guidance"]["population"]["usaarl_longitudinal"]["hsm"]
+    fig.suptitle(f"The helmet question: the model's neck-only limit (drive {drive}) beside the "
+                 f"published guidance; the model's HSM = {hsm}\n(^: at least — the model "
+                 f"keeps every neck margin over the whole mass grid there)",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return Path(path)

@@ -183,3 +183,15 @@ def _fin(x):
     if x == math.inf:
         return "beyond_grid"
     return "fails_lightest" if x == -math.inf else float(x)
+
+
+def guidance_of(lines: list, oc_to_head_cg, segments) -> dict:
+    """The published guides (design/guidance.py) against the neck-only limit lines, for the
+    population's limit (``population``) and the config's own model alone (``config_only``):
+    {who: {guide: guidance.compare's result}}."""
+    from . import guidance
+    l7 = guidance.carries_l7_helmet(segments)
+    neck = [ln for ln in lines if ln["criteria"] == "neck_only"]
+    return {who: {name: guidance.compare(g, neck, oc_to_head_cg, which=key, l7_helmet=l7)
+                  for name, g in guidance.guides().items()}
+            for who, key in (("population", "population"), ("config_only", "l7_only"))}

@@ -97,7 +97,10 @@ def test_readme_guidance_command(tmp_path):
             and p.get("guidance_kg") is not None]
     assert min(at40) == pytest.approx(2.98, abs=0.01) and max(at40) == pytest.approx(3.35,
                                                                                  abs=0.01)
-    assert g["usaarl_performance"]["verdict"].startswith("no comparison: the curve is not")
+    # the USAARL curves (a third party's digitisation, design/usaarl_hsm.yaml) are compared
+    for name in ("usaarl_longitudinal", "usaarl_vertical"):
+        assert g[name]["frame"] == "tragion" and "third party" in g[name]["digitising"]
+        assert g[name]["compared"] > 0 and g[name]["units"] == "kg (HSM)"
     assert (out / "guidance_oc.png").stat().st_size > 5000
 
 
@@ -171,7 +174,7 @@ def test_box_comparison_inside_outside_and_lower_bounds():
 
 def test_curve_comparison_on_a_synthetic_curve():
     """A test-only curve (not a published one): interpolation, stricter/looser signs."""
-    curve = replace(guidance.guides()["usaarl_performance"],
+    curve = replace(guidance.guides()["usaarl_vertical"],
                     points=((0.0, 3.0), (0.10, 1.0)))
     oc = L7.oc_to_head_cg
     res = guidance.compare(curve, [_lim(0.1, 0.0, 0.0), _lim(2.9, 0.0, 0.0)], oc)
