@@ -318,12 +318,7 @@ def write_report(r, out, ladder: bool = False, progress=None, facts=None,
         parts.append("<p>Out of model scope (not failures): " + "; ".join(
             f"{k}: {html.escape(v)}" for k, v in cmp_["out_of_scope"].items()) + "</p>")
     if cmp_.get("record_frame"):
-        parts.append(record_frame_html(r, cmp_["record_frame"], corridors))
-        if corridors and facts is not None:
-            from . import record_frame
-            from .report_record_frame import inside_fractions
-            facts["corridor_inside"] = inside_fractions(
-                *record_frame.resampled(r, r.cfg.measured_topic), corridors)
+        parts.append(record_frame_html(r, cmp_["record_frame"], corridors, facts))
     parts.append("<h2>Channels</h2>" + "".join(_plot_channels(r, cmp_)))
     parts.append(side_view_html(r, cmp_))              # animated side view (report_motion.py)
     inj = s["injury"]

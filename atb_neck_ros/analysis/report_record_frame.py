@@ -43,13 +43,15 @@ def inside_fractions(t, meas, pred, corridors) -> dict:
             for n, c in corridors.items()}
 
 
-def record_frame_html(r, rf, corridors=None) -> str:
+def record_frame_html(r, rf, corridors=None, facts=None) -> str:
     """The record's own frames (analysis/record_frame.py): the ratings and the four curves;
     ``corridors`` {channel: Corridor} of a group of records: drawn, and the share of each
-    curve inside them."""
+    curve inside them (also in ``facts["corridor_inside"]``, when given)."""
     lo, hi = rf["window_ms"]
     t, meas, pred = record_frame.resampled(r, r.cfg.measured_topic)
     share = inside_fractions(t, meas, pred, corridors) if corridors else {}
+    if share and facts is not None:
+        facts["corridor_inside"] = share
     extra = "<th>measured inside the corridor</th><th>model inside</th>" if share else ""
     rows = "".join(f"<tr><td>{n}</td><td>{html.escape(m['unit'])}</td>"
                    f"<td>{m['iso18571']['overall']:.3f}</td><td>{m['iso18571']['rating']}</td>"

@@ -308,7 +308,7 @@ def cmd_population_envelope(a) -> int:
     subjects = penv.draw_subjects(pm, a.population_subjects, a.seed)
     label = "SYNTHETIC cohort's population" if pm.synthetic else "population"
     print(f"envelope: {len(cases)} cases × {len(subjects)} subjects drawn from the {label} "
-          f"({src}) + L7's model", file=sys.stderr, flush=True)
+          f"({src}) + {_own_words(cfg.spec.segments)}", file=sys.stderr, flush=True)
     from ..design.sweep import Sweep, run as run_sweep
     l7_rows, _ = run_sweep(Sweep(base, cases, drives, joint, cfg.tolerance_set), a.jobs)
     sweep = penv.PopulationSweep(base, subjects, cases, drives, joint, cfg.tolerance_set)
@@ -332,6 +332,7 @@ def cmd_population_envelope(a) -> int:
                     "dz_m": list(map(float, dz))},
            "drives": [d.describe() for d in drives], "limits": lines,
            "cg_frame": {"name": frame, "means": frames.DESCRIBE[frame]},
+           "config_alone": _own_words(cfg.spec.segments),
            "guidance": penv.guidance_of(lines, oc_cg, cfg.spec.segments),
            "elapsed_s": round(time.perf_counter() - t0, 3)}
     (out / "population_envelope.json").write_text(json.dumps(res, indent=2) + "\n")
@@ -342,6 +343,13 @@ def cmd_population_envelope(a) -> int:
         return 0
     _print_envelope(res, pm, len(subjects), out)
     return 0
+
+
+def _own_words(segments) -> str:
+    """What the config's own model is called beside the population: L7's (its segments are
+    the thesis's subject's) or the config's."""
+    from ..design.guidance import carries_l7_helmet
+    return "L7's model" if carries_l7_helmet(segments) else "the config's own model"
 
 
 def _read_population_args(a):
@@ -405,8 +413,9 @@ def _print_envelope(res, pm, n_subjects, out):
         print(f"SYNTHETIC cohort: {pm.provenance}")
     print(f"Helmet limit for the population: largest added mass at which "
           f"{res['fraction'] * 100:g} % of {n_subjects} drawn subjects keep every margin, "
-          f"beside L7's model")
+          f"beside {res['config_alone']}")
     lightest = min(res["grid"]["dm_kg"])
+    alone = "L7 only" if res["config_alone"] == "L7's model" else "the config alone"
     for ln in res["limits"]:
         p = ln["population"]
         own = p["subject_limits_kg"]
@@ -418,7 +427,7 @@ def _print_envelope(res, pm, n_subjects, out):
                  f"{ln['cg_z_m'] * 100:5.2f} cm")
         print(f"  {ln['criteria']:12s} {ln['drive']:12s} {where}: population "
               f"{population_limit_text(p, lightest)}"
-              f"{spread}; L7 only {l7_limit_text(ln['l7_only'], lightest)}")
+              f"{spread}; {alone} {l7_limit_text(ln['l7_only'], lightest)}")
     for who, doc in res["guidance"].items():
         for name, g in doc.items():
             print(f"  {who} vs {name}: " + (g.get("where") or g["verdict"])
