@@ -2,8 +2,8 @@
 
 Hartlen D.C. & Cronin D.S. (2022), "Arc-Length Re-Parametrization and Signal Registration to
 Determine a Characteristic Average and Statistical Response Corridors of Biomechanical Data",
-Front. Bioeng. Biotechnol. 10:843148 — the method the NBDL volunteers' processed files were
-published with. Each curve (t, y) is re-parameterised by its normalised arc length (both axes
+Front. Bioeng. Biotechnol. 10:843148 — by the authors whose ARCGen repository holds the NBDL
+volunteers' processed files. Each curve (t, y) is re-parameterised by its normalised arc length (both axes
 scaled by the group's mean extremes), registered (a warping of the arc length per curve that
 maximises the cross-correlation, penalised), and at each arc length the group's mean point and
 its standard deviation in t and in y (ddof 1) give an ellipse; the corridor is the envelope of
