@@ -157,10 +157,14 @@ LABELS = {"head_ax_sled": "head x acceleration, sled axes [G]",
 def corridors_of(recs) -> dict | None:
     """The seven's ARCGen corridors per channel (analysis/corridors.py), or None (with a note)
     when the optional arcgen-python is not installed."""
+    from concurrent.futures import ProcessPoolExecutor
+
     from atb_neck_ros.analysis import corridors
     from atb_neck_ros.errors import UserError
     try:
-        return corridors.record_corridors([(r.mt - r.mt[0], r.meas) for r in recs])
+        with ProcessPoolExecutor(min(4, os.cpu_count() or 1)) as pool:   # one channel each
+            return corridors.record_corridors([(r.mt - r.mt[0], r.meas) for r in recs],
+                                              map_=pool.map)
     except UserError as e:
         print(f"note: no corridors in the figure: {e}", file=sys.stderr)
         return None
