@@ -161,9 +161,10 @@ def compare(guide: Guide, limits: list, oc_to_head_cg, own_helmet=None,
     out = {"title": guide.title, "source": guide.source, "verified": guide.verified,
            "checked": guide.checked, "frame": guide.frame, "kind": guide.kind,
            "digitising": guide.digitising, "model_limit": which or "every margin",
-           "hsm": "L7's helmet + mask + " if l7_helmet else "", "units": "kg (HSM)",
-           "points": rows}
-    out["hsm"] += "the config's helmet + the added mass" if own_helmet else "the added mass"
+           "hsm": " + ".join((["L7's helmet + mask"] if l7_helmet else [])
+                             + (["the config's helmet"] if own_helmet else [])
+                             + ["added mass"]) if l7_helmet or own_helmet else
+           "the added mass", "units": "kg (HSM)", "points": rows}
     if guide.kind == "box":
         out["outside_box"] = sum(1 for r in rows if r.get("outside_box"))
     if not diffs:

@@ -119,7 +119,10 @@ def guidance_figures(guidance: dict, out_dir, frame: str = "head_cg") -> list:
     paths = []
     for gframe in sorted({g["frame"] for g in guidance.values()}):
         named = {n: g for n, g in guidance.items() if g["frame"] == gframe}
-        drawable = [n for n in named if guides()[n].kind == "box" or guides()[n].points]
+        # on this CG fore/aft axis: the box and the curves drawn against x (a curve against
+        # the CG height, usaarl_vertical, is in hsm_figure of a population envelope)
+        drawable = [n for n in named if guides()[n].kind == "box"
+                    or (guides()[n].points and guides()[n].axis == "x")]
         if not drawable:
             continue
         fig, ax = plt.subplots(figsize=(6.4, 4.6))
@@ -133,7 +136,8 @@ def guidance_figures(guidance: dict, out_dir, frame: str = "head_cg") -> list:
                                              + ("" if gd.verified else " (unverified)")))
             else:
                 p = np.array(gd.points)
-                ax.plot(p[:, 0] * 100, p[:, 1], "r-", label=n)
+                ax.plot(p[:, 0] * 100, p[:, 1], "r-", label=f"{n} (a third party's digitisation "
+                        "of the published figure, not the primary report)")
         box = next((guides()[n] for n in drawable if guides()[n].kind == "box"), None)
         pts = named[drawable[0]]["points"]
         groups: dict = {}
@@ -157,9 +161,9 @@ def guidance_figures(guidance: dict, out_dir, frame: str = "head_cg") -> list:
                         color=line.get_color(), ms=4)
         ax.set_xlabel(f"head-supported mass CG forward of the {'condyles' if gframe == 'oc' else 'anatomical origin'} (cm)")
         ax.set_ylabel("head-supported mass (kg)")
-        ax.set_title("guidance vs the model's neck-only limit: HSM = L7's helmet + mask + added "
-                     "mass\n(filled: HSM CG height inside the box; ^: at least, the grid's top)",
-                     fontsize=8)
+        ax.set_title(f"guidance vs the model's neck-only limit: HSM = "
+                     f"{named[drawable[0]].get('hsm', 'the added mass')}\n(filled: HSM CG "
+                     "height inside the box; ^: at least, the grid's top)", fontsize=8)
         ax.legend(fontsize=6, loc="best")
         ax.set_ylim(bottom=0.0)
         fig.tight_layout()
