@@ -35,15 +35,12 @@ def _write_csv(path, rows, columns):
 
 
 def cmd_envelope(a) -> int:
-    import numpy as np
-
     from .. import config
     from ..design import envelope as env
     from ..design import frames
     from ..design.plots import envelope_figures, guidance_figures
     from ..design.sweep import Sweep, run
     from ..injury.risk import parse_risk, risk_functions
-    from ..model.effects import REGISTRY
     if a.population:                    # subjects drawn from a population (cli/population.py)
         from .population import cmd_population_envelope
         return cmd_population_envelope(a)
@@ -56,71 +53,17 @@ def cmd_envelope(a) -> int:
     out = Path(a.output)
     if out.exists() and any(out.iterdir()):
         raise UserError(f"{out}: exists and is not empty; refusing to overwrite")
-    hm = REGISTRY["helmet_mass"]
     base = env.base_spec(cfg.spec)
     oc_cg = base.segments.oc_to_head_cg        # the head CG from the OC: frames' anchor
-    dm = env.parse_grid(a.mass, "--mass")
-    cg_x = env.parse_grid(a.cg_x, "--cg-x")
-    cg_z = env.parse_grid(a.cg_z, "--cg-z")
-    # the grid is in --cg-frame; the helmet_mass effect takes offsets from the head CG
-    dx, dz = frames.grid_to_head_cg(frame, cg_x, cg_z, oc_cg)
-    for vals, name, flag in ((dm, "dm", "--mass"), (dx, "dx", "--cg-x"), (dz, "dz", "--cg-z")):
-        p = hm.param(name)
-        what = flag if frame == "head_cg" or name == "dm" else \
-            f"{flag} (as an offset from the head CG)"
-        opt.check_range(vals, p.lower, p.upper, what, p.unit)
+    dm, cg_x, cg_z, dx, dz = _grid(a, frame, oc_cg)
     if not a.safety >= 1.0:
         raise UserError(f"--safety {a.safety:g}: a safety factor is ≥ 1")
     if a.samples < 2 or (a.jobs is not None and a.jobs < 1):
         raise UserError("--samples needs ≥ 2 draws and --jobs ≥ 1 worker")
-    joint = env.posture_joint(base, a.posture_joint)
-    if a.posture is None:
-        posture = [math.degrees(base.effects[joint]["theta0"])] if joint else [0.0]
-    else:
-        posture = env.parse_grid(a.posture, "--posture")
-        if joint is None and any(p != 0.0 for p in posture):
-            raise UserError("--posture: needs neck_pitch or head_pitch enabled in the config "
-                            "(a posture is a pitch joint's resting angle θ0)")
-        opt.check_range(posture, -math.degrees(0.5), math.degrees(0.5), "--posture", "deg")
-    if bool(a.pulse) == bool(a.drive_bag):
-        raise UserError("give the drives: --pulse PEAK_G[,RISE,FALL] (repeatable) or "
-                        "--drive-bag BAG [--scale G,...]")
-    if a.scale and not a.drive_bag:
-        raise UserError("--scale goes with --drive-bag")
-    if a.pulse:
-        drives = [env.parse_pulse(p) for p in a.pulse]
-    else:
-        topic = a.drive or cfg.drive_topic
-        scales = _floats(a.scale, "--scale") if a.scale else [None]
-        drives = [env.bag_drive(a.drive_bag, topic, s, cfg.drive_rotation) for s in scales]
-        from .. import bagio
-        from ..analysis.unmeasured import gaps
-        for g in gaps(bagio.read_bag(a.drive_bag, topics={topic}), topic):
-            if g.axis.startswith(f"{topic} "):       # the drive's own axis, not the head's
-                print(f"envelope: note: {a.drive_bag} has no {g.axis} (written as 0): the "
-                      f"envelope is for its pulse without a fore-aft component",
-                      file=sys.stderr)
-    if len({d.name for d in drives}) != len(drives):
-        raise UserError("the same drive is given twice")
-    drives = [dataclasses.replace(d, beta_level=a.brinkley_level) for d in drives]
-    helmet = None
-    if a.helmet:
-        helmet = _floats(a.helmet, "--helmet", 3)
-        helmet[1], helmet[2] = (float(v) for v in frames.to_head_cg(frame, helmet[1],
-                                                                      helmet[2], oc_cg))
-        for v, name in zip(helmet, ("dm", "dx", "dz")):
-            p = hm.param(name)
-            opt.check_range([v], p.lower, p.upper, f"--helmet {name}", p.unit)
-    fitcov, overrides = None, ()
-    if a.from_fit:
-        try:
-            doc = json.loads(Path(a.from_fit).read_text())
-        except (OSError, ValueError) as e:
-            raise UserError(f"{a.from_fit}: not a readable JSON file ({e})") from None
-        fitcov = env.load_fit(doc, base, a.from_fit)
-        xs = env.sample_params(fitcov.values, fitcov.cov, fitcov.lower, fitcov.upper,
-                               a.samples, a.seed)
-        overrides = tuple(fitcov.overrides(x) for x in xs)
+    joint, posture = _posture(a, base)
+    drives = _drives(a, cfg)
+    helmet = _helmet(a, frame, oc_cg)
+    fitcov, overrides = _from_fit(a, base)
     cases = env.make_cases(dm, dx, dz, posture, len(drives))
     if helmet is not None:
         h_cases = [env.Case(helmet[0], helmet[1], helmet[2], p, d)
@@ -149,7 +92,38 @@ def cmd_envelope(a) -> int:
         lim["cg_x_m"], lim["cg_z_m"] = (round(float(v), 12) + 0.0 for v in frames.from_head_cg(
             frame, lim["dx_m"], lim["dz_m"], oc_cg))
     risk_doc = _risk_limit(lims, rows, curve, risk_p) if risk_p is not None else None
-    doc = {
+    doc = _envelope_doc(a, cfg, joint, (dm, dx, dz, posture), drives, frame, (cg_x, cg_z),
+                        oc_cg, lims, rows, elapsed)
+    if fitcov is not None:
+        _add_confidence(doc, a, fitcov, overrides, rows, sample_rows[:len(cases)], lims, out)
+    if helmet is not None:
+        _add_helmet(doc, helmet, h_rows, a.safety)
+    if risk_doc is not None:
+        doc["risk"]["limit"] = risk_doc
+    doc["guidance"] = _guidance(lims, oc_cg, cfg.spec.effects.get("helmet_mass"),
+                                cfg.spec.segments)
+    prov = {d.provenance for d in drives if d.provenance}
+    if prov:
+        doc["provenance"] = sorted(prov)
+    (out / "envelope.json").write_text(json.dumps(doc, indent=2) + "\n")
+    figs = envelope_figures(rows, lims, out, helmet, a.safety, doc["drives"], frame)
+    figs += guidance_figures(doc["guidance"], out, frame)
+    if a.json:
+        print(json.dumps(doc, indent=2))
+        return 0
+    _print_summary(doc, lims, out, figs, len(cases), elapsed, sweep.n_jobs)
+    return 0
+
+
+def _envelope_doc(a, cfg, joint, grid, drives, frame, cg_grid, oc_cg, lims, rows,
+                  elapsed) -> dict:
+    """envelope.json's body: the inputs, the criteria, the frame, the limits and per case
+    the upper-neck peaks the margins do not show."""
+    from ..design import frames
+    from ..injury.risk import risk_functions
+    dm, dx, dz, posture = grid
+    cg_x, cg_z = cg_grid
+    return {
         "config": str(a.config), "tolerance_set": cfg.tolerance_set, "safety_factor": a.safety,
         "posture_joint": joint,
         "baseline_helmet_mass": cfg.spec.effects.get("helmet_mass"),
@@ -174,41 +148,123 @@ def cmd_envelope(a) -> int:
         "upper_neck": [{k: r[k] for k in ("my_flexion_peak_Nm", "my_extension_peak_Nm",
                                           "initial_head_pitch_deg")} for r in rows],
     }
-    if fitcov is not None:
-        conf = [env.confidence_row(sr) for sr in sample_rows[:len(cases)]]
-        crow = [{**{c: r[c] for c in env.COLUMNS[:5]}, **c_} for r, c_ in zip(rows, conf)]
-        cols = list(env.COLUMNS[:5]) + [f"{m}_p05" for m in env.MARGINS] + ["n_samples"]
-        _write_csv(out / "confidence.csv", crow, cols)
-        _variants(lims, crow, a.safety, "u_{}_p95", "p05")
-        doc["confidence"] = {"from_fit": str(a.from_fit), "parameters": list(fitcov.names),
-                             "samples": len(overrides), "seed": a.seed,
-                             "quantile": "5th percentile of each margin over the fit's "
-                                         "multivariate normal, rejected outside the "
-                                         "physiological bounds"}
-    if helmet is not None:
-        hc = []
-        for r in h_rows:
-            worst = max(r[f"u_{c}"] for c in env.CRITERIA)
-            hc.append({**{c: r[c] for c in env.COLUMNS}, "safe": worst <= 1.0,
-                       "safe_with_safety": worst <= 1.0 / a.safety,
-                       "limiting": env.limiting_words(r, env.CRITERIA)})
-        doc["helmet"] = {"dm_kg": helmet[0], "dx_m": helmet[1], "dz_m": helmet[2],
-                         "cases": hc}
-    if risk_doc is not None:
-        doc["risk"]["limit"] = risk_doc
-    doc["guidance"] = _guidance(lims, oc_cg, cfg.spec.effects.get("helmet_mass"),
-                                cfg.spec.segments)
-    prov = {d.provenance for d in drives if d.provenance}
-    if prov:
-        doc["provenance"] = sorted(prov)
-    (out / "envelope.json").write_text(json.dumps(doc, indent=2) + "\n")
-    figs = envelope_figures(rows, lims, out, helmet, a.safety, doc["drives"], frame)
-    figs += guidance_figures(doc["guidance"], out, frame)
-    if a.json:
-        print(json.dumps(doc, indent=2))
-        return 0
-    _print_summary(doc, lims, out, figs, len(cases), elapsed, sweep.n_jobs)
-    return 0
+
+
+def _add_confidence(doc, a, fitcov, overrides, rows, sample_rows, lims, out) -> None:
+    """confidence.csv and the envelope's ``confidence``: each grid case's 5th-percentile
+    margins over the fit's draws, and the limits they give."""
+    from ..design import envelope as env
+    conf = [env.confidence_row(sr) for sr in sample_rows]
+    crow = [{**{c: r[c] for c in env.COLUMNS[:5]}, **c_} for r, c_ in zip(rows, conf)]
+    cols = list(env.COLUMNS[:5]) + [f"{m}_p05" for m in env.MARGINS] + ["n_samples"]
+    _write_csv(out / "confidence.csv", crow, cols)
+    _variants(lims, crow, a.safety, "u_{}_p95", "p05")
+    doc["confidence"] = {"from_fit": str(a.from_fit), "parameters": list(fitcov.names),
+                         "samples": len(overrides), "seed": a.seed,
+                         "quantile": "5th percentile of each margin over the fit's "
+                                     "multivariate normal, rejected outside the "
+                                     "physiological bounds"}
+
+
+def _add_helmet(doc, helmet, h_rows, safety) -> None:
+    """The envelope's ``helmet``: whether --helmet is safe, per drive and posture."""
+    from ..design import envelope as env
+    hc = []
+    for r in h_rows:
+        worst = max(r[f"u_{c}"] for c in env.CRITERIA)
+        hc.append({**{c: r[c] for c in env.COLUMNS}, "safe": worst <= 1.0,
+                   "safe_with_safety": worst <= 1.0 / safety,
+                   "limiting": env.limiting_words(r, env.CRITERIA)})
+    doc["helmet"] = {"dm_kg": helmet[0], "dx_m": helmet[1], "dz_m": helmet[2], "cases": hc}
+
+
+def _grid(a, frame, oc_cg) -> tuple:
+    """(dm, cg_x, cg_z, dx, dz): the grid in --cg-frame and as the helmet_mass effect takes
+    it (offsets from the head CG), each inside the effect's bounds."""
+    from ..design import envelope as env
+    from ..design import frames
+    from ..model.effects import REGISTRY
+    hm = REGISTRY["helmet_mass"]
+    dm = env.parse_grid(a.mass, "--mass")
+    cg_x = env.parse_grid(a.cg_x, "--cg-x")
+    cg_z = env.parse_grid(a.cg_z, "--cg-z")
+    dx, dz = frames.grid_to_head_cg(frame, cg_x, cg_z, oc_cg)
+    for vals, name, flag in ((dm, "dm", "--mass"), (dx, "dx", "--cg-x"), (dz, "dz", "--cg-z")):
+        p = hm.param(name)
+        what = flag if frame == "head_cg" or name == "dm" else \
+            f"{flag} (as an offset from the head CG)"
+        opt.check_range(vals, p.lower, p.upper, what, p.unit)
+    return dm, cg_x, cg_z, dx, dz
+
+
+def _posture(a, base) -> tuple:
+    """(the pitch joint whose θ0 is the posture, postures in deg)."""
+    from ..design import envelope as env
+    joint = env.posture_joint(base, a.posture_joint)
+    if a.posture is None:
+        return joint, [math.degrees(base.effects[joint]["theta0"])] if joint else [0.0]
+    posture = env.parse_grid(a.posture, "--posture")
+    if joint is None and any(p != 0.0 for p in posture):
+        raise UserError("--posture: needs neck_pitch or head_pitch enabled in the config "
+                        "(a posture is a pitch joint's resting angle θ0)")
+    opt.check_range(posture, -math.degrees(0.5), math.degrees(0.5), "--posture", "deg")
+    return joint, posture
+
+
+def _drives(a, cfg) -> list:
+    """The drives: --pulse shapes or a bag's drive (scaled), with the Brinkley level."""
+    from ..design import envelope as env
+    if bool(a.pulse) == bool(a.drive_bag):
+        raise UserError("give the drives: --pulse PEAK_G[,RISE,FALL] (repeatable) or "
+                        "--drive-bag BAG [--scale G,...]")
+    if a.scale and not a.drive_bag:
+        raise UserError("--scale goes with --drive-bag")
+    if a.pulse:
+        drives = [env.parse_pulse(p) for p in a.pulse]
+    else:
+        topic = a.drive or cfg.drive_topic
+        scales = _floats(a.scale, "--scale") if a.scale else [None]
+        drives = [env.bag_drive(a.drive_bag, topic, s, cfg.drive_rotation) for s in scales]
+        from .. import bagio
+        from ..analysis.unmeasured import gaps
+        for g in gaps(bagio.read_bag(a.drive_bag, topics={topic}), topic):
+            if g.axis.startswith(f"{topic} "):       # the drive's own axis, not the head's
+                print(f"envelope: note: {a.drive_bag} has no {g.axis} (written as 0): the "
+                      f"envelope is for its pulse without a fore-aft component",
+                      file=sys.stderr)
+    if len({d.name for d in drives}) != len(drives):
+        raise UserError("the same drive is given twice")
+    return [dataclasses.replace(d, beta_level=a.brinkley_level) for d in drives]
+
+
+def _helmet(a, frame, oc_cg):
+    """--helmet DM,X,Z as [dm, dx, dz] from the head CG (None without it)."""
+    from ..design import frames
+    from ..model.effects import REGISTRY
+    if not a.helmet:
+        return None
+    helmet = _floats(a.helmet, "--helmet", 3)
+    helmet[1], helmet[2] = (float(v) for v in frames.to_head_cg(frame, helmet[1],
+                                                                  helmet[2], oc_cg))
+    for v, name in zip(helmet, ("dm", "dx", "dz")):
+        p = REGISTRY["helmet_mass"].param(name)
+        opt.check_range([v], p.lower, p.upper, f"--helmet {name}", p.unit)
+    return helmet
+
+
+def _from_fit(a, base) -> tuple:
+    """(the fit's covariance, its parameter draws as overrides) of --from-fit, or (None, ())."""
+    from ..design import envelope as env
+    if not a.from_fit:
+        return None, ()
+    try:
+        doc = json.loads(Path(a.from_fit).read_text())
+    except (OSError, ValueError) as e:
+        raise UserError(f"{a.from_fit}: not a readable JSON file ({e})") from None
+    fitcov = env.load_fit(doc, base, a.from_fit)
+    xs = env.sample_params(fitcov.values, fitcov.cov, fitcov.lower, fitcov.upper,
+                           a.samples, a.seed)
+    return fitcov, tuple(fitcov.overrides(x) for x in xs)
 
 
 def _risk_limit(lims, rows, curve, p) -> dict:
