@@ -120,6 +120,39 @@ def body_cdr(stamp_ns: int, prims, frame: str = "seat") -> bytes:
     return bytes(out)
 
 
+def body_cdr_many(stamps_ns, prims, frame: str = "seat") -> list:
+    """:func:`body_cdr` of many figures of one layout at once, the same bytes: ``prims`` in
+    :func:`~atb_neck_ros.model.figure.primitives`' array form (every coordinate an array
+    over the figures, or a constant), ``stamps_ns`` their stamps. The figure's bytes are
+    its markers' templates joined, copied once per figure, with the stamps and the
+    coordinates written in as columns."""
+    ns = np.asarray(stamps_ns, np.int64)
+    n = len(ns)
+    parts = [b"\x00\x01\x00\x00" + _U32.pack(len(prims))]
+    size, stamps, values = len(parts[0]), [], []
+    for p in prims:
+        line = p.kind == "line"
+        key = ((size - 4) % 8, frame, p.name, p.kind, len(p.points) if line else 0, p.text,
+               p.color, p.size)
+        t = _TEMPLATES.get(key) or _template(key)
+        parts.append(t[0])
+        stamps.append(size + t[1])
+        values.append((size + (t[3] if line else t[2]), p.points if line else p.points[:1]))
+        size += len(t[0])
+    buf = np.tile(np.frombuffer(b"".join(parts), np.uint8), (n, 1))
+    time = np.empty(n, [("sec", "<i4"), ("nsec", "<u4")])
+    time["sec"], time["nsec"] = np.divmod(ns, 1_000_000_000)
+    raw = time.view(np.uint8).reshape(n, 8)
+    for at in stamps:
+        buf[:, at:at + 8] = raw
+    for at, points in values:
+        cols = np.empty((n, 3 * len(points)), "<f8")
+        for j, c in enumerate(chain.from_iterable(points)):
+            cols[:, j] = c
+        buf[:, at:at + cols.shape[1] * 8] = cols.view(np.uint8)
+    return [row.tobytes() for row in buf]
+
+
 _TEMPLATES = {}          # marker byte templates (few: one per part, path length, alignment)
 
 

@@ -87,7 +87,7 @@ def _body_figures(run) -> dict:
     import numpy as np
 
     from .. import bagio
-    from ..messages import body_cdr
+    from ..messages import body_cdr, body_cdr_many
     from ..model import build, figure
     model = build(run.cfg.spec)
     data = run.result.data
@@ -99,8 +99,12 @@ def _body_figures(run) -> dict:
         if s is not None and len(s):
             measured[part] = (np.round(s.t * 1e9).astype(np.int64), s.values["point"][:, 0],
                               s.values["point"][:, 2])
-    return {k: body_cdr(ns[k], prims) for k, prims in
-            figure.stream_frames(model, ns, data, run.cfg.markers_rate, measured)}
+    groups = figure.bulk_frames(model, ns, data, run.cfg.markers_rate, measured)
+    if groups is None:                  # stamps that go back: figure by figure, as the node
+        return {k: body_cdr(ns[k], prims) for k, prims in
+                figure.stream_frames(model, ns, data, run.cfg.markers_rate, measured)}
+    return {k: b for at, prims in groups
+            for k, b in zip(at.tolist(), body_cdr_many(ns[at], prims))}
 
 
 def cmd_simulate(a) -> int:

@@ -119,8 +119,20 @@ class Decimator:
 
 
 def decimate(stamps_ns, rate_hz: float) -> np.ndarray:
-    """Indices of the drive samples :class:`Decimator` picks (what the node publishes)."""
+    """Indices of the drive samples :class:`Decimator` picks (what the node publishes).
+    Stamps in order: each pick is the first stamp at least a period less the slack after
+    the last pick (a binary search a figure, not a test a sample)."""
+    ns = np.asarray(stamps_ns, np.int64)
     d = Decimator(rate_hz)
+    if d.period_ns is None or not len(ns):
+        return np.zeros(0, np.int64)
+    if not np.any(np.diff(ns) < 0):
+        gap, out, k = d.period_ns - d.period_ns // 1000, [0], 0
+        while True:
+            k = int(np.searchsorted(ns, ns[k] + gap, side="left"))
+            if k >= len(ns):
+                return np.array(out, np.int64)
+            out.append(k)
     return np.array([k for k, ns in enumerate(np.asarray(stamps_ns, np.int64).tolist())
                      if d.due(ns)], np.int64)
 
@@ -156,7 +168,10 @@ class Primitive:
 
 
 def _p3(xz):
-    return (float(xz[0]), 0.0, float(xz[1]))
+    x, z = xz
+    if isinstance(x, np.ndarray):
+        return (x, 0.0, z)
+    return (float(x), 0.0, float(z))
 
 
 def primitives(points: dict, trail=(), measured=None) -> list:
@@ -164,7 +179,11 @@ def primitives(points: dict, trail=(), measured=None) -> list:
     helmet, mask target, head-CG path) and the measured targets, or a note saying there are
     none. ``points``: :func:`body_points` of one row; ``trail``: head-CG (x, z) path;
     ``measured``: {"mask": (x, z), "chest": (x, z)} registered (either may be missing), or
-    None/empty when the recording has no position topics."""
+    None/empty when the recording has no position topics.
+
+    The same figure at many instants: every coordinate an array of one length (the trail as
+    many points and the same parts measured at every instant); the primitives' coordinates
+    are then those arrays (0.0 for y), as :func:`bulk_frames` uses it."""
     p = {k: _p3(v) for k, v in points.items()}
     below = (p["t1"][0], 0.0, p["t1"][2] - 0.25)
     out = [Primitive("predicted/torso", "line", (below, p["t1"]), 0.03, TORSO),
@@ -268,4 +287,59 @@ def stream_frames(model, stamps_ns, rows, rate_hz: float, measured=None):
                 live.measured(part, *nxt[part])
                 nxt[part] = next(it, None)
         out.append((k, live.frame(ns, rows[k])))
+    return out
+
+
+def bulk_frames(model, stamps_ns, rows, rate_hz: float, measured=None):
+    """:func:`stream_frames` computed over the whole record at once, for a record of one
+    pass (stamps never going back) and measured stamps in order; None otherwise (the caller
+    then takes :func:`stream_frames`). Returns [(row indices, primitives)]: the figures that
+    share one layout (trail length, parts measured), in :func:`primitives`' array form, with
+    the same numbers as :func:`stream_frames`' to the bit (:class:`LiveFigure`'s rules:
+    the trail of the last ``TRAIL_S`` of figure stamps, each target's latest sample at or
+    before the figure's stamp, the registration at the first figure with a mask sample)."""
+    ns = np.asarray(stamps_ns, np.int64)
+    series = {part: (np.asarray(s[0], np.int64), np.asarray(s[1], float), np.asarray(s[2], float))
+              for part, s in (measured or {}).items()}
+    if np.any(np.diff(ns) < 0) or any(np.any(np.diff(s[0]) < 0) for s in series.values()):
+        return None
+    idx = decimate(ns, rate_hz)
+    if not len(idx):
+        return []
+    sel = np.ascontiguousarray(np.asarray(rows, float)[idx])
+    pts = {k: (np.ascontiguousarray(x), np.ascontiguousarray(z))
+           for k, (x, z) in model_points(model, sel).items()}
+    t = ns[idx] * 1e-9
+    first = np.searchsorted(t, t - TRAIL_S, side="left")    # Trail.add: drop t_i < t − span
+    n_trail = np.arange(len(idx)) - first + 1
+    now = {}                                                # part -> sample index, −1 none
+    for part in MEASURED_TOPICS:
+        s = series.get(part)
+        now[part] = (np.searchsorted(s[0], ns[idx], side="right") - 1 if s is not None
+                     else np.full(len(idx), -1))
+    reg = np.flatnonzero(now["mask"] >= 0)
+    if len(reg):
+        j, m = reg[0], now["mask"][reg[0]]
+        offset = registration((float(series["mask"][1][m]), float(series["mask"][2][m])),
+                              (float(pts["mask"][0][j]), float(pts["mask"][1][j])))
+        shown = {part: (k >= 0) & (np.arange(len(idx)) >= j) for part, k in now.items()}
+    else:
+        shown = {part: np.zeros(len(idx), bool) for part in now}
+    parts = sorted(shown)
+    key = np.where(n_trail >= 2, n_trail, 0) * 2 ** len(parts) + sum(
+        shown[p].astype(np.int64) << b for b, p in enumerate(parts))
+    order = np.argsort(key, kind="stable")
+    cuts = np.flatnonzero(np.diff(key[order])) + 1
+    out = []
+    for at in np.split(order, cuts):                 # the figures of one layout
+        n = int(key[at[0]]) >> len(parts)
+        p = {name: (x[at], z[at]) for name, (x, z) in pts.items()}
+        hx, hz = pts["head_cg"]
+        trail = [(hx[at - (n - 1 - i)], hz[at - (n - 1 - i)]) for i in range(n)]
+        meas = {}
+        for part in parts:
+            if shown[part][at[0]]:
+                s, m = series[part], now[part][at]
+                meas[part] = (s[1][m] + offset[0], s[2][m] + offset[1])
+        out.append((idx[at], primitives(p, trail, meas)))
     return out
