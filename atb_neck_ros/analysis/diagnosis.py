@@ -32,12 +32,12 @@ from __future__ import annotations
 
 import os
 import sys
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
 from ..errors import UserError
 from ..model.effects import REGISTRY
+from . import pool
 from .alternatives import measurement_alternatives
 from .completeness import (consistent, drive_noise_responses, residual_stats, store_stats,
                            structured_channels)
@@ -246,8 +246,7 @@ def _fit_all(problem, base_spec, names, workers, progress, refit=(), with_stats=
             progress(f"fitted {name} ({k}/{len(jobs)})")
         return out
     if workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(workers, initializer=_init, initargs=(problem,)) as ex:
-            return collect(ex.map(_fit_candidate, jobs))
+        return collect(pool.map_round(workers, _init, (problem,), _fit_candidate, jobs))
     _init(problem)
     return collect(map(_fit_candidate, jobs))
 
