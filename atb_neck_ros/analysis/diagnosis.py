@@ -246,7 +246,8 @@ def _fit_all(problem, base_spec, names, workers, progress, refit=(), with_stats=
             progress(f"fitted {name} ({k}/{len(jobs)})")
         return out
     if workers > 1 and len(jobs) > 1:
-        return collect(pool.map_round(workers, _init, (problem,), _fit_candidate, jobs))
+        return collect(pool.map_round(workers, _init, (problem,), _fit_candidate, jobs,
+                                      stamp=tuple(REGISTRY.items())))
     _init(problem)
     return collect(map(_fit_candidate, jobs))
 

@@ -17,30 +17,35 @@ import pickle
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
-_POOLS = {}                      # workers -> the executor (in the parent)
+_POOLS = {}                      # workers -> (stamp, the executor) (in the parent)
 _ROUNDS = itertools.count()      # round keys (in the parent)
 _ROUND = None                    # the round whose state this worker holds (in a worker)
 
 
-def executor(workers: int) -> ProcessPoolExecutor:
-    """The command's pool of ``workers`` processes (started on first use)."""
-    ex = _POOLS.get(workers)
-    if ex is None:
-        ex = _POOLS[workers] = ProcessPoolExecutor(workers)
-    return ex
+def executor(workers: int, stamp=None) -> ProcessPoolExecutor:
+    """The command's pool of ``workers`` processes (started on first use). ``stamp``: what
+    the workers must have inherited from this process when they started (e.g. the effects
+    registered, plugins included); a pool started under another stamp is replaced."""
+    held = _POOLS.get(workers)
+    if held is not None and held[0] != stamp:
+        held[1].shutdown(wait=True)
+        held = None
+    if held is None:
+        held = _POOLS[workers] = (stamp, ProcessPoolExecutor(workers))
+    return held[1]
 
 
-def map_round(workers: int, init, args: tuple, fn, jobs):
+def map_round(workers: int, init, args: tuple, fn, jobs, stamp=None):
     """``fn(job)`` for each job in the pool, in order as ``Executor.map`` yields them, each
-    worker having run ``init(*args)`` for this round first. A pool found broken (a worker
-    killed) is dropped, so the next round starts a new one."""
+    worker having run ``init(*args)`` for this round first (``stamp``: :func:`executor`). A
+    pool found broken (a worker killed) is dropped, so the next round starts a new one."""
     blob = pickle.dumps(args, pickle.HIGHEST_PROTOCOL)
     task = functools.partial(_run, next(_ROUNDS), init, blob, fn)
-    ex = executor(workers)
+    ex = executor(workers, stamp)
     try:
         yield from ex.map(task, jobs)
     except BrokenProcessPool:
-        if _POOLS.get(workers) is ex:
+        if workers in _POOLS and _POOLS[workers][1] is ex:
             del _POOLS[workers]
         raise
 

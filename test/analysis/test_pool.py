@@ -25,3 +25,10 @@ def test_rounds_see_their_own_state_in_the_same_processes():
     pids = {r[2] for r in first + second}
     assert os.getpid() not in pids and 1 <= len(pids) <= 2               # two workers, kept
     assert pool.executor(2) is pool.executor(2)
+
+
+def test_a_pool_started_under_another_stamp_is_replaced():
+    a = {r[2] for r in pool.map_round(2, _set, (1,), _job, range(4), stamp=("x",))}
+    again = {r[2] for r in pool.map_round(2, _set, (1,), _job, range(4), stamp=("x",))}
+    b = {r[2] for r in pool.map_round(2, _set, (1,), _job, range(4), stamp=("x", "plugin"))}
+    assert again <= a and not (a & b)         # kept under one stamp, new processes after
