@@ -29,6 +29,8 @@ def test_rounds_see_their_own_state_in_the_same_processes():
 
 def test_a_pool_started_under_another_stamp_is_replaced():
     a = {r[2] for r in pool.map_round(2, _set, (1,), _job, range(4), stamp=("x",))}
-    again = {r[2] for r in pool.map_round(2, _set, (1,), _job, range(4), stamp=("x",))}
+    kept = pool.executor(2, ("x",))
+    a |= {r[2] for r in pool.map_round(2, _set, (1,), _job, range(4), stamp=("x",))}
+    assert pool.executor(2, ("x",)) is kept
     b = {r[2] for r in pool.map_round(2, _set, (1,), _job, range(4), stamp=("x", "plugin"))}
-    assert again <= a and not (a & b)         # kept under one stamp, new processes after
+    assert pool.executor(2, ("x", "plugin")) is not kept and not (a & b)   # new processes
