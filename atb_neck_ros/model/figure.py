@@ -129,7 +129,7 @@ def decimate(stamps_ns, rate_hz: float) -> np.ndarray:
     if not np.any(np.diff(ns) < 0):
         gap, out, k = d.period_ns - d.period_ns // 1000, [0], 0
         while True:
-            k = int(np.searchsorted(ns, ns[k] + gap, side="left"))
+            k = max(k + 1, int(np.searchsorted(ns, ns[k] + gap, side="left")))
             if k >= len(ns):
                 return np.array(out, np.int64)
             out.append(k)

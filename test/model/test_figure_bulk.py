@@ -65,7 +65,7 @@ def test_stamps_going_back_take_the_node_path(record):
 def test_decimation_search_is_the_decimators_rule():
     rng = np.random.default_rng(3)
     ns = np.cumsum(rng.integers(0, 2_000_000, 20000)).astype(np.int64)   # jitter, repeats
-    for rate in (50.0, 333.0, 1e4):
+    for rate in (50.0, 333.0, 1e4, 3e9):          # 3 GHz: a period of 0 ns, every sample
         d = figure.Decimator(rate)
         want = [k for k, s in enumerate(ns.tolist()) if d.due(s)]
         assert figure.decimate(ns, rate).tolist() == want
