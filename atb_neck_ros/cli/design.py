@@ -42,7 +42,7 @@ def cmd_envelope(a) -> int:
     from ..design.sweep import Sweep, run
     from ..injury.risk import parse_risk, risk_functions
     if a.population:                    # subjects drawn from a population (cli/population.py)
-        from .population import cmd_population_envelope
+        from .population_envelope import cmd_population_envelope
         return cmd_population_envelope(a)
     if not a.config:
         raise UserError("envelope: give --config CFG (or --population DIR/population.json)")

@@ -5,6 +5,7 @@ what it is of) and the estimates figure's legend (an entry for every band drawn)
 import pytest
 
 from atb_neck_ros.cli import population as cli
+from atb_neck_ros.cli import population_envelope as penv_cli
 
 KEYS = ("effects.slip_joint.k1", "effects.slip_hardening.k2", "effects.slip_joint.c1")
 UNITS = {KEYS[0]: "N/m", KEYS[1]: "N/m²", KEYS[2]: "N·s/m"}
@@ -120,19 +121,19 @@ def test_envelope_limit_text_names_the_cause():
     fails and on which criterion (what population_envelope.json's limited_by says)."""
     from atb_neck_ros.design import population_envelope as penv
     every_fails = penv.population_limit([_subject_limit(None, "dri")] * 100, 0.95)
-    text = cli.population_limit_text(every_fails, 0.0)
+    text = penv_cli.population_limit_text(every_fails, 0.0)
     assert text == "none: even the lightest helmet (+0.00 kg) fails for 100 of 100 " \
                    "subjects, on seat pulse DRI", text
     mixed = [_subject_limit(2.5 + 0.01 * k, "moment" if k % 4 else "nij") for k in range(20)]
-    text = cli.population_limit_text(penv.population_limit(mixed, 0.95), 0.0)
+    text = penv_cli.population_limit_text(penv.population_limit(mixed, 0.95), 0.0)
     assert text == "2.51 kg, limited by upper-neck moment for 15 and peak Nij for 5 (20 of " \
                    "20 subjects reach a limit on the grid)", text
     every_passes = penv.population_limit([_subject_limit(3.0, None, True)] * 20, 0.95)
-    assert cli.population_limit_text(every_passes, 0.0) == \
+    assert penv_cli.population_limit_text(every_passes, 0.0) == \
         "≥ 3.00 kg (20 of 20 subjects pass the whole grid)"
-    assert cli.l7_limit_text(_subject_limit(None, "dri"), 0.5) == \
+    assert penv_cli.l7_limit_text(_subject_limit(None, "dri"), 0.5) == \
         "none: even the lightest helmet (+0.50 kg) fails, on seat pulse DRI"
-    assert cli.l7_limit_text(_subject_limit(1.2, "nij"), 0.5) == "1.20 kg, limited by peak Nij"
+    assert penv_cli.l7_limit_text(_subject_limit(1.2, "nij"), 0.5) == "1.20 kg, limited by peak Nij"
 
 
 def test_parameter_labels_name_the_effect_where_two_share_a_name():
