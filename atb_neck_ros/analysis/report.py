@@ -346,37 +346,45 @@ def write_report(r, out, ladder: bool = False, progress=None, facts=None,
                  + _plot_ranking(d) + _candidates_table(d)
                  + DIAGNOSIS_LEGEND.format(clip=RANK_CLIP) + _plot_signature(d))
     if ladder:
-        from .ladder import ladder as run_ladder, step_lines
-        steps = run_ladder(r, progress=progress, first=d)
-        names = list(steps[0].get("rms_over_floor", {}))
-        parts.append("<h2>Ladder</h2>" + _plot_ladder(steps) + "<table><tr><th>step</th>"
-                     "<th>added</th><th>confidence</th><th>head-z RMS [G]</th>"
-                     + "".join(f"<th>{n} [× floor]</th>" for n in names)
-                     + "<th>all [× floor]</th></tr>")
-        for k, st in enumerate(steps):
-            parts.append(f"<tr><td>{k}</td><td>{st['added'] or 'baseline'}</td>"
-                         f"<td>{st['confidence'] or ''}</td>"
-                         f"<td>{st['rms']['head_fz'] / G:.4f}</td>"
-                         + "".join(f"<td>{_ratio(st['rms_over_floor'].get(n))}</td>"
-                                   for n in names)
-                         + f"<td>{_ratio(st['combined_over_floor'])}</td></tr>")
-        parts.append("</table>")
-        parts.append(f"<p>the ladder ended: {html.escape(steps[-1].get('stop', ''))}</p>")
-        chains = steps[0].get("chains", [])
-        if len(chains) > 1:
-            parts.append("<p>chains tried (BIC on the first step's record, the lowest kept):"
-                         "</p><ul>" + "".join(
-                             f"<li>{html.escape(' → '.join(c['effects']) or 'nothing')}: BIC "
-                             f"{c['bic']:.1f}, {c['combined_over_floor']:.2f}× floor"
-                             f"{' (kept)' if c['chosen'] else ''}</li>" for c in chains)
-                         + "</ul>")
-        for k, st in enumerate(steps):
-            fitted = "".join(f"<p>{html.escape(ln)}</p>" for ln in step_lines(st)) if k else ""
-            parts.append(f"<h3>step {k} config</h3>{fitted}<pre>"
-                         + html.escape(_config_lines(st["config"])) + "</pre>")
+        parts += _ladder_html(r, d, progress)
     parts.append("</body></html>")
     Path(out).write_text("".join(parts))
     return Path(out)
+
+
+def _ladder_html(r, first, progress) -> list:
+    """The report's ladder section: the steps' errors over the floor, the chains tried and
+    each step's config (analysis/ladder.py), from the diagnosis already made (``first``)."""
+    from .ladder import ladder as run_ladder, step_lines
+    parts = []
+    steps = run_ladder(r, progress=progress, first=first)
+    names = list(steps[0].get("rms_over_floor", {}))
+    parts.append("<h2>Ladder</h2>" + _plot_ladder(steps) + "<table><tr><th>step</th>"
+                 "<th>added</th><th>confidence</th><th>head-z RMS [G]</th>"
+                 + "".join(f"<th>{n} [× floor]</th>" for n in names)
+                 + "<th>all [× floor]</th></tr>")
+    for k, st in enumerate(steps):
+        parts.append(f"<tr><td>{k}</td><td>{st['added'] or 'baseline'}</td>"
+                     f"<td>{st['confidence'] or ''}</td>"
+                     f"<td>{st['rms']['head_fz'] / G:.4f}</td>"
+                     + "".join(f"<td>{_ratio(st['rms_over_floor'].get(n))}</td>"
+                               for n in names)
+                     + f"<td>{_ratio(st['combined_over_floor'])}</td></tr>")
+    parts.append("</table>")
+    parts.append(f"<p>the ladder ended: {html.escape(steps[-1].get('stop', ''))}</p>")
+    chains = steps[0].get("chains", [])
+    if len(chains) > 1:
+        parts.append("<p>chains tried (BIC on the first step's record, the lowest kept):"
+                     "</p><ul>" + "".join(
+                         f"<li>{html.escape(' → '.join(c['effects']) or 'nothing')}: BIC "
+                         f"{c['bic']:.1f}, {c['combined_over_floor']:.2f}× floor"
+                         f"{' (kept)' if c['chosen'] else ''}</li>" for c in chains)
+                     + "</ul>")
+    for k, st in enumerate(steps):
+        fitted = "".join(f"<p>{html.escape(ln)}</p>" for ln in step_lines(st)) if k else ""
+        parts.append(f"<h3>step {k} config</h3>{fitted}<pre>"
+                     + html.escape(_config_lines(st["config"])) + "</pre>")
+    return parts
 
 
 def _plot_passes(rows):
