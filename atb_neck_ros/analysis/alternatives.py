@@ -12,7 +12,12 @@ library effect added, and scored like a candidate (BIC on the same whitened resi
 - ``sensor mount``: measured = H(predicted) on the head accelerometer channels, H the
   base-excited second-order filter of docs/design.md §8.2 (`model.measurement.base_excited`), ω over the
   example plugin's range, ζ 0.01–1; 2 parameters;
-- ``clock offset``: every head channel read δ late, |δ| ≤ CLOCK_S; 1 parameter.
+- ``clock offset``: every head channel read δ late, |δ| ≤ CLOCK_S; 1 parameter;
+- ``DAQ filter``: every head channel read through a Butterworth low-pass — causal of order
+  2 or 4 (a data-acquisition chain's anti-alias and conditioning filters), or phaseless,
+  order 2 forward and back (the post-processing of SAE J211-1's channel frequency classes)
+  — the corner fc from DAQ_HZ up; 2 parameters (fc and the variant chosen). Unlike the
+  mount it also filters the pitch rate.
 
 The verdict (`diagnosis._verdict`) requires the named effect to beat each by the contract's
 separation (ΔBIC ≥ 10, the likelihood part scaled by the named effect's noise scale c). They
@@ -24,6 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.optimize import minimize_scalar
+from scipy.signal import butter, filtfilt, lfilter, lfilter_zi
 
 from ..model.measurement import base_excited, response
 from .fitting import bic
@@ -32,6 +38,9 @@ from .signature import fit_mode, simulate_or_none
 MOUNT_HZ = (60.0 / (2 * np.pi), 1500.0 / (2 * np.pi))   # the example plugin's ω range
 ACCEL = ("head_fx", "head_fz")
 CLOCK_S = 0.010              # ±10 ms: lab offsets are a few ms; beyond that a sync failure
+DAQ_HZ = 20.0                # lowest corner: a fifth of the lowest SAE J211-1 class's (CFC 60,
+                             # 100 Hz); a slower filter would remove the impact it records
+DAQ_VARIANTS = (("causal", 2), ("causal", 4), ("phaseless", 2))
 
 
 def measurement_alternatives(problem, spec) -> list:
@@ -63,6 +72,9 @@ def measurement_alternatives(problem, spec) -> list:
         out.append({"label": f"a {f:.0f} Hz, ζ {z:.2f} head-sensor mount",
                     "params": {"frequency_hz": f, "damping_ratio": z}, "rss": rss, "k": 2})
 
+    if len(t) > 8:
+        out += daq_filters(chans, start, t, tu)
+
     def clock(delta):
         return float(sum(np.sum(((np.interp(tm - delta, problem.t, x) - meas) / sigma) ** 2)
                          for _, tm, meas, sigma, x in chans))
@@ -77,3 +89,41 @@ def measurement_alternatives(problem, spec) -> list:
     for a in out:
         a["bic"] = float(bic(a["rss"], n, a["k"]))
     return out
+
+
+def lowpass(x, fc_hz, variant, fs_hz):
+    """``x`` through a digital Butterworth low-pass (bilinear, `scipy.signal.butter`) of
+    ``variant`` = (kind, order): causal, started in its steady state for the first sample (a
+    filter that has long seen it), or phaseless (`filtfilt`, the order applied both ways)."""
+    kind, order = variant
+    b, a = butter(order, min(fc_hz / (fs_hz / 2), 0.99))
+    if kind == "phaseless":
+        return filtfilt(b, a, x)
+    return lfilter(b, a, x, zi=lfilter_zi(b, a) * x[0])[0]
+
+
+def daq_filters(chans, start, t, tu) -> list:
+    """The DAQ-filter rival (module docstring), the best of DAQ_VARIANTS: the corner by a
+    log grid over DAQ_HZ … 0.45 fs (4 % steps), refined by bounded search."""
+    fs = (len(tu) - 1) / (tu[-1] - tu[0])
+    hi = 0.45 * fs
+    if hi <= DAQ_HZ:
+        return []
+    on_grid = [(tm, meas, sigma, np.interp(tu, t, x[start:])) for _, tm, meas, sigma, x in chans]
+
+    def rss(fc, variant):
+        return float(sum(np.sum(((np.interp(tm, tu, lowpass(x, fc, variant, fs)) - meas)
+                                 / sigma) ** 2) for tm, meas, sigma, x in on_grid))
+    grid = np.geomspace(DAQ_HZ, hi, 1 + int(np.ceil(np.log(hi / DAQ_HZ) / np.log(1.04))))
+    best = None
+    for variant in DAQ_VARIANTS:
+        i = int(np.argmin([rss(f, variant) for f in grid]))
+        lo_, hi_ = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
+        sol = minimize_scalar(lambda lf: rss(np.exp(lf), variant), method="bounded",
+                              bounds=(np.log(lo_), np.log(hi_)), options={"xatol": 1e-4})
+        if best is None or sol.fun < best[2]:
+            best = (float(np.exp(sol.x)), variant, float(sol.fun))
+    fc, (kind, order), r = best
+    return [{"label": f"a {fc:.0f} Hz order-{order} {kind} low-pass of the head channels "
+                      "(a DAQ filter)", "params": {"corner_hz": fc, "kind": kind, "order": order},
+             "rss": r, "k": 2}]

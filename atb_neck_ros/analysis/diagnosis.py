@@ -13,13 +13,15 @@ scaled by the record's noise over the tested parameters, `robust`), the explaine
 the baseline residual, parameters with 1-σ uncertainty (sandwich), parameters on a bound,
 how far the refit moved the earlier values. Candidates are ranked by the fit (BIC).
 
-Verdict (README, "Compare, diagnose, add"): ``high`` needs ΔBIC ≤ −10, ≥ 10 better than the runner-up and than each
-rival outside the library (`alternatives`: a head-sensor mount, a clock offset), no fitted
-parameter of the effect on a bound, completeness (`completeness.consistent`: the residual,
-channel by channel, is what a correct model leaves — the head sensor's noise and the drive's
-through the model) after adding it or after a greedy continuation with further library
-effects, and no misnaming (`_chain_failures`: the named effect carries the chain, every
-addition is significant, off its bounds and of non-negligible size). The σ of an effect named
+Verdict (`verdict`, two questions answered apart): which effect is next and how sure —
+``high`` needs ΔBIC ≤ −10, ≥ 10 better than the runner-up and than each rival outside the
+library (`alternatives`: a head-sensor mount, a clock offset), no fitted parameter of the
+effect on a bound and the named effect carrying the chain that follows it, all on the noise's
+scale when that chain is complete (`completeness.consistent`: the residual, channel by
+channel, is what a correct model leaves — the head sensor's noise and the drive's through the
+model) and on the misfit's (`verdict.misfit_scale`, a quasi-likelihood sandwich) when it is
+not; and is anything left — ``complete`` with its reason, after the effect or after a greedy
+continuation with further library effects (`_greedy_chain`). The σ of an effect named
 `high` are profile-likelihood intervals (`profile`).
 ``ambiguous`` when significant but any of those fails, and when no candidate is significant
 while the residual still fails completeness (``missing_effect`` null; the message names the
@@ -46,10 +48,9 @@ from .fitting import (Fit, bic, fit, jacobian, make_problem, mark_undetermined, 
 from .profile import profile_sigma
 from .signature import residual_signature
 from .unmeasured import not_judged, sentence
+from .verdict import (CHANNEL_WORDS, SEPARATED, SIGNIFICANT, adjusted_dbic,  # noqa: F401
+                      completeness_answer, decide, lr_scale, unexplained, verdict_words)
 
-SIGNIFICANT = -10.0          # docs/design.md §6: ΔBIC against the baseline, and the gap to the runner-up
-SEPARATED = 10.0
-MIN_SIZE = 1.0               # an addition's explained part, RMS in noise floors (see below)
 GREEDY_DEPTH = 3
 JOINT_NFEV = 12              # iterations of a joint refit (each a Jacobian of all its parameters)
 
@@ -124,66 +125,10 @@ def robust(fit_: Fit, problem, draws: int = 24, seed: int = 0, null_spec=None,
     # the others (a joint refit's earlier effects) are nuisance parameters of the test
     tested = [i for i, (name, _) in enumerate(fit_.free)
               if null_spec is None or name not in null_spec.effects] or list(range(fit_.k))
-    c = _lr_scale(A, B0, tested)
+    c = lr_scale(A, B0, tested)
     if null_refuted:
-        c = min(c, _lr_scale(A, B, tested))
+        c = min(c, lr_scale(A, B, tested))
     return {"uncertainty": out, "lr_scale": max(c, 1.0), "cov_z": cov}
-
-
-def _lr_scale(A, B, tested) -> float:
-    """The mean eigenvalue of (A_ψψ)⁻¹ (ABA)_ψψ over the tested parameters ψ: the LR for ψ
-    with the other parameters profiled out is Σ λⱼ χ²₁ over those eigenvalues (Rotnitzky &
-    Jewell 1990, Biometrika 77:485, §2; Kent 1982, Biometrika 69:19). With every parameter
-    tested it is tr(BA)/k; with nuisance parameters it leaves out their directions — a
-    joint refit's pitch joint passes the drive's x noise into the pitch rate, which says
-    nothing about the helmet added beside it."""
-    idx = np.asarray(tested)
-    S = (A @ B @ A)[np.ix_(idx, idx)]
-    a = A[np.ix_(idx, idx)]
-    try:
-        lam = np.linalg.eigvals(np.linalg.pinv(a) @ S).real
-    except np.linalg.LinAlgError:
-        return 1.0
-    rank = max(int(np.linalg.matrix_rank(a)), 1)
-    return float(np.sort(lam)[::-1][:rank].mean())
-
-
-def adjusted_dbic(d_bic: float, k: int, n: int, lr_scale: float) -> float:
-    """ΔBIC = −LR + k·ln n with the likelihood ratio LR divided by its noise scale c
-    (`robust`). The contract's −10 then means what it says under the record's actual noise."""
-    return (d_bic - k * np.log(n)) / lr_scale + k * np.log(n)
-
-
-def _chain_failures(problem, base, best, steps) -> list:
-    """Why a completed chain may still not name its first effect with confidence.
-
-    ``steps``: [(name, fit before, fit after)] of the greedy additions. The verdict names the
-    chain's first effect, so it must rest on that effect:
-
-    - it explains at least half of what the whole chain explains (RSS_base − RSS_best ≥
-      ½ (RSS_base − RSS_chain)): otherwise the record is mostly explained by the others and
-      the name is an accident of the search order;
-    - every addition is significant by itself against the chain before it (ΔBIC ≤ −10),
-      off its bounds, and of non-negligible size: the part of the residual it explains,
-      √(ΔRSS/n) in noise floors, is at least MIN_SIZE = 1, i.e. the addition changes the
-      prediction by as much as the noise per sample. Below that an addition is fitting
-      structure at the noise level; any flexible effect can do that to out-of-library
-      residue of that size (a 0.13 kg helmet "completing" a wrong muscle fit), and a real
-      second effect that small cannot be told apart from it — so the verdict stays
-      ambiguous rather than confident."""
-    out = []
-    if steps and (base.rss - best.rss) < 0.5 * (base.rss - steps[-1][2].rss):
-        out.append(f"the named effect explains less than half of what the chain "
-                   f"{' + '.join(s[0] for s in steps)} adds to it")
-    for name, before, after in steps:
-        size = np.sqrt(max(before.rss - after.rss, 0.0) / problem.n)
-        if size < MIN_SIZE:
-            out.append(f"{name} completes the chain with a negligible part "
-                       f"({size:.2f} noise floors RMS < {MIN_SIZE:g})")
-        bound = after.on_bound({name})
-        if bound:
-            out.append(f"{name} completes the chain on a bound: {', '.join(bound)}")
-    return out
 
 
 _PROBLEM = None
@@ -326,7 +271,7 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
             "converged": f.success,
             "refit": refit_moves(base.spec, f, rob[name]["uncertainty"]),
         })
-    progress("rivals outside the library: sensor mount, clock offset")
+    progress("rivals outside the library: sensor mount, clock offset, DAQ filter")
     alts = measurement_alternatives(problem, base.spec)
     for a in alts:           # fitted on top of the baseline: its parameters count too
         a["k"] += base.k
@@ -335,6 +280,8 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     if gaps:
         _verdict_without(verdict, gaps, blind)
     verdict["complete"], verdict["complete_reason"] = completeness_answer(verdict)
+    if verdict["missing_effect"] and not verdict["complete"]:   # the second answer, beside
+        verdict["reason"] += f"; not complete: {verdict['complete_reason']}"
     # the effect named with confidence: σ by profile likelihood where its valley bends
     top, f_top = ranked[0]
     if verdict["confidence"] == "high" and "cov_z" in rob[top]:
@@ -409,48 +356,6 @@ def correlation(f, cov_z) -> dict:
             "matrix": [[round(float(r[i, j]), 4) for j in keep] for i in keep]}
 
 
-def unexplained(st) -> str:
-    """What a residual that fails completeness holds, for a sentence: the floors left (all
-    channels, sample-weighted, RMS) and the channels carrying them, largest first."""
-    tot = sum(v["n"] * v["rms_over_noise"] ** 2 for v in st.values())
-    n = sum(v["n"] for v in st.values())
-    bad = sorted((k for k, v in st.items() if not v["consistent"]),
-                 key=lambda k: -st[k]["n"] * st[k]["rms_over_noise"] ** 2)
-    share = ", ".join(f"{CHANNEL_WORDS.get(k, k)} {st[k]['rms_over_noise']:.1f}× "
-                      f"({100 * st[k]['n'] * st[k]['rms_over_noise'] ** 2 / tot:.0f} %)"
-                      for k in bad)
-    return f"{np.sqrt(tot / n):.1f}× the floor, mostly {share}"
-
-
-CHANNEL_WORDS = {"head_fz": "head z", "head_fx": "head x", "head_rate": "head pitch rate"}
-
-
-def completeness_answer(verdict) -> tuple:
-    """The verdict's second question, apart from the first (which effect is next, how sure):
-    is anything left? (complete, reason): true when the residual after the chain the verdict
-    reached is consistent with the noise floor on every channel (`completeness.consistent`)."""
-    comp = verdict.get("completeness", {})
-    chain = " + ".join(comp.get("chain") or []) or "nothing added"
-    st = comp.get("by_channel") or {}
-    if comp.get("consistent"):
-        return True, (f"after {chain} the residual is consistent with the noise floor on "
-                      f"every channel")
-    left = [f"{k} {v['rms_over_noise']:.3g}× floor" for k, v in st.items()
-            if not v.get("consistent", True)]
-    return False, (f"after {chain} the residual is not the noise: {', '.join(left)}" if left
-                   else f"after {chain} the residual is not the noise")
-
-
-def verdict_words(v) -> str:
-    """The verdict as a person reads it: "head_pitch (high)", "no library effect named
-    (ambiguous)", "none (the model explains the data)"."""
-    if v["missing_effect"] is not None:
-        return f"{v['missing_effect']} ({v['confidence']})"
-    if v["confidence"] == "none":
-        return "none (the model explains the data)"
-    return f"no library effect named ({v['confidence']})"
-
-
 def _verdict_without(verdict, gaps, blind) -> None:
     """The verdict of a record that lacks axes (`unmeasured`), said first. A residual the
     judged effects leave is not "outside the library" when effects were left out for want of
@@ -470,9 +375,12 @@ def _verdict_without(verdict, gaps, blind) -> None:
 
 
 def _verdict(problem, base, ranked, rob, workers, progress, refit=(), alts=()):
+    """The first answer (`verdict.decide`) after the greedy chain that follows the best
+    candidate (`_greedy_chain`); `none` or a null ``missing_effect`` when none is
+    significant (on the noise's scale: the misfit's only ever shrinks the evidence)."""
     best_name, best = ranked[0]
-    c_best = rob[best_name]["lr_scale"]
-    d_best = adjusted_dbic(best.bic - base.bic, best.k - base.k, best.n, c_best)
+    d_best = adjusted_dbic(best.bic - base.bic, best.k - base.k, best.n,
+                           rob[best_name]["lr_scale"])
     if d_best > SIGNIFICANT:
         why = ("no candidate is significant (best " f"{best_name}: ΔBIC {d_best:.1f} > "
                f"{SIGNIFICANT:g})")
@@ -486,39 +394,20 @@ def _verdict(problem, base, ranked, rob, workers, progress, refit=(), alts=()):
                 "reason": f"no library effect explains the remaining residual: "
                           f"{unexplained(st)}; {why}; see residual_signature",
                 "completeness": {"chain": [], "by_channel": st, "consistent": False}}
-    failures = []
-    if len(ranked) > 1:
-        second, f2 = ranked[1]
-        # the likelihood part of the gap, scaled by the larger of the two noise scales; a
-        # runner-up that is not significant by itself (its own ΔBIC, its own scale) and is
-        # SEPARATED behind the named one on that scale is no rival: a large noise scale of a
-        # poor fit (c ≈ 4 000 for a muscle bound at its K_m limit beside a refit pitch joint)
-        # must not hide a ΔBIC −19 helmet behind an insignificant +27
-        gap = adjusted_dbic(f2.bic - best.bic, f2.k - best.k, best.n,
-                            max(c_best, rob[second]["lr_scale"]))
-        d_second = adjusted_dbic(f2.bic - base.bic, f2.k - base.k, best.n,
-                                 rob[second]["lr_scale"])
-        if d_second > SIGNIFICANT and d_second - d_best >= SEPARATED:
-            gap = max(gap, d_second - d_best)
-        if gap < SEPARATED:
-            failures.append(f"not separated from {second} (ΔBIC gap {gap:.1f} < "
-                            f"{SEPARATED:g})")
-    # rivals outside the library (`alternatives`); a measurement effect named is one itself
-    if REGISTRY[best_name].measurement is None:
-        for alt in alts:
-            gap = adjusted_dbic(alt["bic"] - best.bic, alt["k"] - best.k, best.n, c_best)
-            if gap < SEPARATED:
-                failures.append(f"not separated from {alt['label']} (outside the library; "
-                                f"ΔBIC gap {gap:.1f} < {SEPARATED:g})")
-    bound = best.on_bound({best_name})
-    if bound:
-        failures.append(f"fitted on a bound: {', '.join(bound)}")
-    chain, steps = [best_name], []
+    chain_end = _greedy_chain(problem, ranked, workers, progress, refit)
+    measurement = REGISTRY[best_name].measurement is not None
+    return decide(problem, base, ranked, rob, alts, measurement, chain_end)
+
+
+def _greedy_chain(problem, ranked, workers, progress, refit):
+    """(chain, steps, fit, stats, complete): from the best candidate, refit every remaining
+    candidate jointly with the chain so far and add the best while it is significant (an
+    effect insignificant alone can matter once another is in: muscle after seat coupling),
+    until the residual is consistent with the noise or GREEDY_DEPTH additions."""
+    best_name, best = ranked[0]
+    chain, steps, cur = [best_name], [], best
     st = residual_stats(best, problem)
     complete = consistent(best, problem, st)
-    cur = best
-    # greedy continuation: refit every remaining candidate jointly with the chain so far (an
-    # effect insignificant alone can matter once another is in: muscle after seat coupling)
     remaining = [n for n, _ in ranked[1:]]
     while not complete and remaining and len(steps) < GREEDY_DEPTH:
         progress(f"completeness: searching greedily after {' + '.join(chain)}")
@@ -534,21 +423,4 @@ def _verdict(problem, base, ranked, rob, workers, progress, refit=(), alts=()):
         cur = nf
         st = residual_stats(cur, problem)
         complete = consistent(cur, problem, st)
-    completeness = {"chain": chain, "by_channel": st, "consistent": bool(complete)}
-    if not complete:
-        bad = [f"{k} {v['rms_over_noise']:.2f}× floor, V {v['variance_ratio']:.2f}/"
-               f"{v['variance_bound']:.2f}, Q {v['portmanteau']:.0f}/"
-               f"{v['portmanteau_bound']:.0f}" for k, v in st.items() if not v["consistent"]]
-        failures.append(f"partly explained by {best_name}; something outside the library "
-                        f"remains (after {' + '.join(chain)}: {'; '.join(bad)})")
-    else:
-        failures += _chain_failures(problem, base, best, steps)
-    if failures:
-        return {"missing_effect": best_name, "confidence": "ambiguous",
-                "reason": "; ".join(failures), "greedy_chain": chain,
-                "completeness": completeness, "_chain_fit": cur}
-    return {"missing_effect": best_name, "confidence": "high",
-            "reason": f"ΔBIC {d_best:.1f}; residual consistent with the noise floor on every "
-                      f"channel after {' + '.join(chain)} (" + ", ".join(
-                          f"{k} {v['rms_over_noise']:.2f}×" for k, v in st.items()) + ")",
-            "greedy_chain": chain, "completeness": completeness, "_chain_fit": cur}
+    return chain, steps, cur, st, complete
