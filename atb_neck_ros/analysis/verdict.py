@@ -1,4 +1,4 @@
-"""The verdict's two questions, answered apart (docs/diagnosis.md, "What the verdict says").
+"""The verdict's two questions, answered apart (docs/design.md §7.1, docs/diagnosis.md).
 
 1. *Which library effect is next, and how sure?* — ``missing_effect`` and ``confidence``. The
    named effect's evidence against the baseline, against every other candidate and against
