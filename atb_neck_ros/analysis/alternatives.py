@@ -19,8 +19,9 @@ library effect added, and scored like a candidate (BIC on the same whitened resi
   — the corner fc from DAQ_HZ up; 2 parameters (fc and the variant chosen). Unlike the
   mount it also filters the pitch rate.
 
-The verdict (`diagnosis._verdict`) requires the named effect to beat each by the contract's
-separation (ΔBIC ≥ 10, the likelihood part scaled by the named effect's noise scale c). They
+The verdict (`verdict.separation_failures`) requires the named effect to beat each by the
+contract's separation (ΔBIC ≥ 10, the likelihood part scaled by the named effect's noise
+scale c: the noise's, or the misfit's when the record is not complete, `verdict.scales`). They
 are never named: they are not effects of the model, and the residual signature (docs/design.md §7.3)
 already describes what they would be.
 """
