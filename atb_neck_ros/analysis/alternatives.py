@@ -105,7 +105,8 @@ def lowpass(x, fc_hz, variant, fs_hz):
 
 def daq_filters(chans, start, t, tu) -> list:
     """The DAQ-filter rival (module docstring), the best of DAQ_VARIANTS: the corner by a
-    log grid over DAQ_HZ … 0.45 fs (4 % steps), refined by bounded search."""
+    log grid over DAQ_HZ … 0.45 fs (10 % steps), refined by bounded search between the grid
+    points beside the best."""
     fs = (len(tu) - 1) / (tu[-1] - tu[0])
     hi = 0.45 * fs
     if hi <= DAQ_HZ:
@@ -115,7 +116,7 @@ def daq_filters(chans, start, t, tu) -> list:
     def rss(fc, variant):
         return float(sum(np.sum(((np.interp(tm, tu, lowpass(x, fc, variant, fs)) - meas)
                                  / sigma) ** 2) for tm, meas, sigma, x in on_grid))
-    grid = np.geomspace(DAQ_HZ, hi, 1 + int(np.ceil(np.log(hi / DAQ_HZ) / np.log(1.04))))
+    grid = np.geomspace(DAQ_HZ, hi, 1 + int(np.ceil(np.log(hi / DAQ_HZ) / np.log(1.10))))
     best = None
     for variant in DAQ_VARIANTS:
         i = int(np.argmin([rss(f, variant) for f in grid]))
