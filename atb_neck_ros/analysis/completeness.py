@@ -231,48 +231,55 @@ def _residual_stats(spec, problem, draws, seed, J=None):
             n = star_s.shape[1]
             parts[k] = (*head, whole[:, i:i + n] * head[1])
             i += n
-    out = {}
-    for name, sigma, fl, seg, head_q, K, v_d, star_q, star_s in parts:
-        n = len(seg)
-        num = np.mean(star_s ** 2, axis=1)
-        den = star_q.var(axis=1, ddof=1) + v_d
-        # the record: its mean square against the head noise (quiet) + the drive part
-        ratio = float(np.mean(seg * seg) / max(float(np.var(head_q, ddof=1)) + v_d, 1e-300))
-        nu1 = 2.0 * num.mean() ** 2 / max(num.var(ddof=1), 1e-300)
-        nu2 = 2.0 * den.mean() ** 2 / max(den.var(ddof=1), 1e-300)
-        # E[V] ≈ scale · E[F(ν₁, ν₂)]: the F quantile times the ratio of the means
-        mu = float(num.mean() / max(den.mean(), 1e-300))
-        v_star = num / np.maximum(den, 1e-300)
-        v_crit = max(mu * float(stats.f.ppf(1 - a1, nu1, nu2)), _pearson3(v_star, a1))
-        # colour given magnitude: δ regressed on the draws' V (more drive noise than usual
-        # raises both; the variance test already judges the magnitude)
-        delta = _acf(seg, K) - _acf(head_q, K)
-        deltas = _acf(star_s, K) - _acf(star_q, K)
-        X = np.c_[np.ones(draws), v_star]
-        coef, *_ = np.linalg.lstsq(X, deltas, rcond=None)
-        res = deltas - X @ coef
-        sd = np.sqrt(np.sum(res * res, axis=0) / (draws - 2)) + 1e-12
-        # out of sample on both sides: the record's prediction error has variance
-        # s²(1 + x₀ᵀ(XᵀX)⁻¹x₀), a draw's residual s²(1 − h): both scaled to s²
-        XtX = np.linalg.pinv(X.T @ X)
-        x0 = np.array([1.0, ratio])
-        h = np.einsum("ij,jk,ik->i", X, XtX, X)
-        dev = (delta - x0 @ coef) / np.sqrt(1.0 + x0 @ XtX @ x0)
-        t2 = float(np.sum((dev / sd) ** 2))
-        studentised = res / np.sqrt(np.maximum(1.0 - h, 1e-12))[:, None]
-        null_q = np.sum((studentised / sd) ** 2, axis=1)
-        scale = null_q.var(ddof=1) / (2.0 * null_q.mean())
-        t2_crit = max(scale * float(stats.chi2.ppf(1 - a1, 2.0 * null_q.mean() ** 2
-                                                   / null_q.var(ddof=1))),
-                      _pearson3(null_q, a1))
-        out[name] = {"rms_over_noise": float(np.sqrt(np.mean(seg * seg)) / fl.sigma),
-                     "lag1": float(_acf(seg, 1)[0]),
-                     "floor": fl.sigma, "n": n,
-                     "variance_ratio": ratio, "variance_expected": mu,
-                     "variance_bound": v_crit,
-                     "portmanteau": t2, "portmanteau_bound": t2_crit,
-                     "consistent": bool(ratio <= v_crit and t2 <= t2_crit)}
-    return out
+    return {name: _channel_test(seg, fl, head_q, K, v_d, star_q, star_s, a1)
+            for name, sigma, fl, seg, head_q, K, v_d, star_q, star_s in parts}
+
+
+def _channel_test(seg, fl, head_q, K, v_d, star_q, star_s, a1) -> dict:
+    """One channel's two tests against the null's draws (``star_q`` quiet, ``star_s`` in the
+    window): the variance ratio against its F-type bound, and the residual's colour given
+    its magnitude (a portmanteau of the autocorrelation differences) against its χ²-type
+    bound; both at the Bonferroni level ``a1``."""
+    draws = star_s.shape[0]
+    n = len(seg)
+    num = np.mean(star_s ** 2, axis=1)
+    den = star_q.var(axis=1, ddof=1) + v_d
+    # the record: its mean square against the head noise (quiet) + the drive part
+    ratio = float(np.mean(seg * seg) / max(float(np.var(head_q, ddof=1)) + v_d, 1e-300))
+    nu1 = 2.0 * num.mean() ** 2 / max(num.var(ddof=1), 1e-300)
+    nu2 = 2.0 * den.mean() ** 2 / max(den.var(ddof=1), 1e-300)
+    # E[V] ≈ scale · E[F(ν₁, ν₂)]: the F quantile times the ratio of the means
+    mu = float(num.mean() / max(den.mean(), 1e-300))
+    v_star = num / np.maximum(den, 1e-300)
+    v_crit = max(mu * float(stats.f.ppf(1 - a1, nu1, nu2)), _pearson3(v_star, a1))
+    # colour given magnitude: δ regressed on the draws' V (more drive noise than usual
+    # raises both; the variance test already judges the magnitude)
+    delta = _acf(seg, K) - _acf(head_q, K)
+    deltas = _acf(star_s, K) - _acf(star_q, K)
+    X = np.c_[np.ones(draws), v_star]
+    coef, *_ = np.linalg.lstsq(X, deltas, rcond=None)
+    res = deltas - X @ coef
+    sd = np.sqrt(np.sum(res * res, axis=0) / (draws - 2)) + 1e-12
+    # out of sample on both sides: the record's prediction error has variance
+    # s²(1 + x₀ᵀ(XᵀX)⁻¹x₀), a draw's residual s²(1 − h): both scaled to s²
+    XtX = np.linalg.pinv(X.T @ X)
+    x0 = np.array([1.0, ratio])
+    h = np.einsum("ij,jk,ik->i", X, XtX, X)
+    dev = (delta - x0 @ coef) / np.sqrt(1.0 + x0 @ XtX @ x0)
+    t2 = float(np.sum((dev / sd) ** 2))
+    studentised = res / np.sqrt(np.maximum(1.0 - h, 1e-12))[:, None]
+    null_q = np.sum((studentised / sd) ** 2, axis=1)
+    scale = null_q.var(ddof=1) / (2.0 * null_q.mean())
+    t2_crit = max(scale * float(stats.chi2.ppf(1 - a1, 2.0 * null_q.mean() ** 2
+                                               / null_q.var(ddof=1))),
+                  _pearson3(null_q, a1))
+    return {"rms_over_noise": float(np.sqrt(np.mean(seg * seg)) / fl.sigma),
+            "lag1": float(_acf(seg, 1)[0]),
+            "floor": fl.sigma, "n": n,
+            "variance_ratio": ratio, "variance_expected": mu,
+            "variance_bound": v_crit,
+            "portmanteau": t2, "portmanteau_bound": t2_crit,
+            "consistent": bool(ratio <= v_crit and t2 <= t2_crit)}
 
 
 def consistent(fit_, problem, st=None) -> bool:

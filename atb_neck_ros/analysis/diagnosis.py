@@ -218,28 +218,12 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
                         "whose prerequisites are met; nothing left to test"
                         + (f" ({sentence(gaps)})" if gaps else ""))
     problem = make_problem(run)
-    # the baseline: the config as given; the parameters ``refit`` names were (or, the user
-    # says, may have been) fitted to this record, so they count in its BIC and its Jacobian
-    # is what the completeness null projects out (`completeness._fitted`)
-    given = refit_free(spec, refit)
-    if given:
-        r0, J0 = jacobian(problem, spec, given)
-    else:
-        r0, J0 = problem.residual(spec), None
-    rss_given = float(r0 @ r0)
-    base = Fit(spec, given, unit_coordinates(spec, given), rss_given, problem.n, J0, True,
-               "baseline as given")
+    base = _baseline(problem, spec, refit)
+    rss_given = base.rss
     progress(f"fitting {len(names)} candidates: {', '.join(names)}")
     fits = _fit_all(problem, base.spec, names, workers, progress, refit, with_stats=True,
                     fresh=True)
-    # the best two polished at the full rate (the named one and the one it must be separated
-    # from): the search converges on the 1/3-rate record and its short full-rate refinement
-    # stops on its budget, up to ~1 σ away
-    for top in sorted(fits, key=lambda n: fits[n].bic)[:2]:
-        polished = fit(problem, fits[top].spec, fits[top].free, starts=1, probes=0,
-                       coarse=False)
-        if polished.rss < fits[top].rss and polished.jac is not None:
-            fits[top] = mark_undetermined(problem, polished)
+    _polish_best_two(problem, fits)
     # significance under the record's noise (`robust`): only a candidate significant under
     # white noise can be significant at all (the adjustment only shrinks the evidence)
     rob, dbic = {}, {}
@@ -252,45 +236,16 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
         dbic[name] = adjusted_dbic(d, f.k - base.k, f.n, rob[name]["lr_scale"])
     # ranked by the fit itself (one noise model for all); c only scales the evidence
     ranked = sorted(fits.items(), key=lambda kv: kv[1].bic)
-    idle = {name: f.undetermined() for name, f in fits.items()}
-    cands = []
-    for name, f in ranked:
-        cands.append({
-            "effect": name,
-            "params": {k: float(v) for k, v in f.spec.effects[name].items()},
-            "uncertainty": {k.split(".", 1)[1]: v for k, v in rob[name]["uncertainty"].items()
-                            if k.startswith(name + ".") and f"effects.{k}" not in idle[name]},
-            "undetermined": idle[name],
-            "explained_fraction": float(1.0 - f.rss / base.rss),
-            "delta_bic": float(dbic[name]),
-            "delta_bic_white": float(f.bic - base.bic),
-            "lr_scale": rob[name]["lr_scale"],
-            "on_bound": f.on_bound({name}),
-            "residual_rms_over_noise": f.rms,
-            "residual_by_channel": residual_stats(f, problem),
-            "converged": f.success,
-            "refit": refit_moves(base.spec, f, rob[name]["uncertainty"]),
-        })
+    cands = [_candidate(name, f, base, problem, rob[name], dbic[name]) for name, f in ranked]
     progress("rivals outside the library: sensor mount, clock offset, DAQ filter")
-    alts = measurement_alternatives(problem, base.spec)
-    for a in alts:           # fitted on top of the baseline: its parameters count too
-        a["k"] += base.k
-        a["bic"] = float(bic(a["rss"], problem.n, a["k"]))
+    alts = _rivals(problem, base)
     verdict = _verdict(problem, base, ranked, rob, workers, progress, tuple(refit), alts)
     if gaps:
         _verdict_without(verdict, gaps, blind)
     verdict["complete"], verdict["complete_reason"] = completeness_answer(verdict)
     if verdict["missing_effect"] and not verdict["complete"]:   # the second answer, beside
         verdict["reason"] += f"; not complete: {verdict['complete_reason']}"
-    # the effect named with confidence: σ by profile likelihood where its valley bends
-    top, f_top = ranked[0]
-    if verdict["confidence"] == "high" and "cov_z" in rob[top]:
-        progress(f"profile likelihood of {top}")
-        prof = profile_sigma(problem, f_top, rob[top]["cov_z"], {top})
-        cands[0]["uncertainty"] = {k: max(v, prof.get(f"{top}.{k}", 0.0))
-                                   for k, v in cands[0]["uncertainty"].items()}
-    if "cov_z" in rob[top]:
-        cands[0]["correlation"] = correlation(f_top, rob[top]["cov_z"])
+    _named_sigma(problem, ranked[0], rob[ranked[0][0]], cands[0], verdict, progress)
     moved = [m for m in cands[0]["refit"] if abs(m["moved_sigma"]) > 1.0]
     if moved and verdict.get("missing_effect"):
         verdict["refit_moved"] = moved
@@ -317,6 +272,73 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
         "_fits": {"baseline": base, **{n: f for n, f in ranked}},
         "_problem": problem,
         "_chain_spec": end.spec,
+    }
+
+
+def _polish_best_two(problem, fits) -> None:
+    """The best two polished at the full rate (the named one and the one it must be separated
+    from): the search converges on the 1/3-rate record and its short full-rate refinement
+    stops on its budget, up to ~1 σ away."""
+    for top in sorted(fits, key=lambda n: fits[n].bic)[:2]:
+        polished = fit(problem, fits[top].spec, fits[top].free, starts=1, probes=0,
+                       coarse=False)
+        if polished.rss < fits[top].rss and polished.jac is not None:
+            fits[top] = mark_undetermined(problem, polished)
+
+
+def _rivals(problem, base) -> list:
+    """The outside-library rivals, fitted on top of the baseline: its parameters count too."""
+    alts = measurement_alternatives(problem, base.spec)
+    for a in alts:
+        a["k"] += base.k
+        a["bic"] = float(bic(a["rss"], problem.n, a["k"]))
+    return alts
+
+
+def _named_sigma(problem, best, rob, cand, verdict, progress) -> None:
+    """The effect named with confidence: σ by profile likelihood where its valley bends;
+    the best candidate's correlations."""
+    top, f_top = best
+    if verdict["confidence"] == "high" and "cov_z" in rob:
+        progress(f"profile likelihood of {top}")
+        prof = profile_sigma(problem, f_top, rob["cov_z"], {top})
+        cand["uncertainty"] = {k: max(v, prof.get(f"{top}.{k}", 0.0))
+                               for k, v in cand["uncertainty"].items()}
+    if "cov_z" in rob:
+        cand["correlation"] = correlation(f_top, rob["cov_z"])
+
+
+def _baseline(problem, spec, refit) -> Fit:
+    """The baseline: the config as given; the parameters ``refit`` names were (or, the user
+    says, may have been) fitted to this record, so they count in its BIC and its Jacobian
+    is what the completeness null projects out (`completeness._fitted`)."""
+    given = refit_free(spec, refit)
+    if given:
+        r0, J0 = jacobian(problem, spec, given)
+    else:
+        r0, J0 = problem.residual(spec), None
+    return Fit(spec, given, unit_coordinates(spec, given), float(r0 @ r0), problem.n, J0,
+               True, "baseline as given")
+
+
+def _candidate(name, f, base, problem, rob, dbic) -> dict:
+    """One candidate's row of the diagnosis (docs/design.md §6)."""
+    idle = f.undetermined()
+    return {
+        "effect": name,
+        "params": {k: float(v) for k, v in f.spec.effects[name].items()},
+        "uncertainty": {k.split(".", 1)[1]: v for k, v in rob["uncertainty"].items()
+                        if k.startswith(name + ".") and f"effects.{k}" not in idle},
+        "undetermined": idle,
+        "explained_fraction": float(1.0 - f.rss / base.rss),
+        "delta_bic": float(dbic),
+        "delta_bic_white": float(f.bic - base.bic),
+        "lr_scale": rob["lr_scale"],
+        "on_bound": f.on_bound({name}),
+        "residual_rms_over_noise": f.rms,
+        "residual_by_channel": residual_stats(f, problem),
+        "converged": f.success,
+        "refit": refit_moves(base.spec, f, rob["uncertainty"]),
     }
 
 
