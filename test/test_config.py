@@ -1,11 +1,10 @@
-import subprocess
-import sys
 import textwrap
 
 import pytest
 
 from atb_neck_ros import config
 from atb_neck_ros.errors import UserError
+from test.atb import cli
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
 
@@ -49,8 +48,7 @@ def test_bad_config_names_the_key(tmp_path, body, key):
 
 def test_bad_config_cli_one_line_nonzero(tmp_path):
     cfg = _write(tmp_path, "effects:\n  slip_joint: {enabled: true, k1: -5.0, c1: 1.0}\n")
-    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", "simulate", "x", "--config",
-                        str(cfg), "-o", str(tmp_path / "o")], capture_output=True, text=True)
+    p = cli("simulate", "x", "--config", cfg, "-o", tmp_path / "o", cwd=".")
     assert p.returncode != 0
     assert p.stderr.strip().count("\n") == 0 and "effects.slip_joint.k1" in p.stderr
     assert "Traceback" not in p.stderr

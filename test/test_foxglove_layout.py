@@ -5,8 +5,6 @@ panel in the tree must be configured, and the limit lines must be the tolerance 
 
 import json
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -15,6 +13,7 @@ from atb_neck_ros.injury.tolerances import tolerance_set
 from atb_neck_ros.messages import PREDICTED_TOPICS
 
 from test.bagio.test_foxglove_readable import _rosbags, flatten
+from test.atb import cli
 
 ROOT = Path(__file__).resolve().parents[1]
 LAYOUT = json.loads((ROOT / "config" / "foxglove" / "atb_neck.json").read_text())
@@ -49,10 +48,8 @@ def fields(tmp_path_factory):
     """topic -> field paths of real messages: a simulate output of the L7 bag (the
     reconstruction, not the original recording) carries the inputs and predicted topics."""
     out = tmp_path_factory.mktemp("layout") / "sim"
-    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", "simulate",
-                        ROOT / "bags" / "l7_drop_10g", "--config", ROOT / "config" /
-                        "l7_slip.yaml", "-o", out], capture_output=True, text=True, cwd=ROOT,
-                       timeout=300)
+    p = cli("simulate", ROOT / "bags" / "l7_drop_10g", "--config",
+            ROOT / "config" / "l7_slip.yaml", "-o", out)
     assert p.returncode == 0, p.stderr
     msgs = _rosbags(next(out.glob("*.mcap")))
     return {topic: set(flatten(items[0][2])) for topic, items in msgs.items()}

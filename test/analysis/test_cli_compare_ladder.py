@@ -4,23 +4,17 @@ adds nothing."""
 
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from atb_neck_ros import bagio, config
+from test.atb import cli as _cli
 
 ROOT = Path(__file__).resolve().parents[2]
 BAG = ROOT / "test" / "data" / "hidden" / "hidden_none"
 CFG = ROOT / "config" / "l7_slip.yaml"
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=600)
 
 
 def _noise_sigma(values, t, t0):

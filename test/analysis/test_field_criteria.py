@@ -3,8 +3,6 @@
 their sources. L7 bag: a reconstruction from published peaks, not the recording."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -15,6 +13,7 @@ from atb_neck_ros.analysis.report import field_criteria_html
 from atb_neck_ros.analysis.runs import run, summary
 from atb_neck_ros.injury.brinkley import brinkley
 from atb_neck_ros.injury.risk import risk_functions
+from test.atb import cli
 
 ROOT = Path(__file__).resolve().parents[2]
 BAG = ROOT / "bags" / "l7_drop_10g"
@@ -53,9 +52,8 @@ def test_report_section_names_sources(l7):
 
 @pytest.mark.readme("atb-neck simulate")
 def test_simulate_json_has_brinkley(tmp_path):
-    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", "simulate", str(BAG),
-                        "--config", "config/l7_fitted.yaml", "-o", str(tmp_path / "sim"),
-                        "--json"], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    p = cli("simulate", BAG, "--config", "config/l7_fitted.yaml", "-o", tmp_path / "sim",
+            "--json")
     assert p.returncode == 0, p.stderr[-2000:]
     doc = json.loads(p.stdout)
     assert doc["brinkley"]["beta"]["low"] == pytest.approx(0.8536, abs=1e-3)

@@ -2,21 +2,15 @@
 
 import json
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from atb_neck_ros import config
+from test.atb import cli as _cli
 
 ROOT = Path(__file__).resolve().parents[2]
 HIDDEN = ROOT / "test" / "data" / "hidden"
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=600)
 
 
 @pytest.mark.readme("atb-neck fit")

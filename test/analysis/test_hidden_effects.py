@@ -2,8 +2,6 @@
 fall. Only the assertions read the truth manifest."""
 
 import json
-import subprocess
-import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -17,6 +15,7 @@ from atb_neck_ros.analysis.diagnosis import diagnose
 from atb_neck_ros.analysis.runs import run
 from atb_neck_ros.errors import UserError
 from atb_neck_ros.model import G
+from test.atb import cli as _cli
 
 ROOT = Path(__file__).resolve().parents[2]
 HIDDEN = ROOT / "test" / "data" / "hidden"
@@ -29,11 +28,6 @@ def _truth():
 
 def _seat_cfg():
     return replace(config.load(L7_SLIP), drive_topic="/seat/imu")
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=600)
 
 
 @pytest.mark.parametrize("name", [n for n, v in _truth().items() if v["effect"]])

@@ -38,6 +38,17 @@ def test_bands():
                                                                 "poor"]
 
 
+def _remembered(rating):
+    """``rating(ndigits)`` computed once per ``ndigits`` (positional or keyword)."""
+    memo = {}
+
+    def once(ndigits=3):
+        if ndigits not in memo:
+            memo[ndigits] = rating(ndigits)
+        return memo[ndigits]
+    return once
+
+
 def test_parity_with_openvt_package():
     orm = pytest.importorskip("objective_rating_metrics.rating")
     rng = np.random.default_rng(0)
@@ -47,6 +58,10 @@ def test_parity_with_openvt_package():
     for cmp_ in cases:
         mine = iso18571(BASE, cmp_)
         lib = orm.ISO18571(np.c_[T, BASE], np.c_[T, cmp_])
+        # its overall_rating computes the four sub-ratings again (their DTW: seconds each);
+        # each asked once and remembered on the instance, its own code then combines them
+        for name in ("corridor_rating", "phase_rating", "magnitude_rating", "slope_rating"):
+            setattr(lib, name, _remembered(getattr(lib, name)))
         ref = {"corridor": lib.corridor_rating(-1), "phase": lib.phase_rating(-1),
                "magnitude": lib.magnitude_rating(-1), "slope": lib.slope_rating(-1),
                "overall": lib.overall_rating(-1)}

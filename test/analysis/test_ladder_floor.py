@@ -2,14 +2,13 @@
 and the combined figure, so the fall is visible at every step."""
 
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 
 from atb_neck_ros.analysis.ladder import over_floor
 from atb_neck_ros.analysis.report import _plot_ladder
+from test.atb import cli
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -31,11 +30,8 @@ def test_ladder_command_prints_each_channel_against_its_floor(tmp_path):
     bound on the variance ratio at these sizes (F quantile, 320 vs ~70 samples) is ≈ 1.8,
     i.e. ≈ 1.3 in RMS."""
     out = tmp_path / "fitted.yaml"
-    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", "ladder",
-                        str(ROOT / "test/data/hidden/hidden_seat"), "--config",
-                        str(ROOT / "config/l7_slip.yaml"), "--drive", "/seat/imu",
-                        "--write-config", str(out)],
-                       capture_output=True, text=True, cwd=ROOT, timeout=900)
+    p = cli("ladder", ROOT / "test/data/hidden/hidden_seat", "--config",
+            ROOT / "config/l7_slip.yaml", "--drive", "/seat/imu", "--write-config", out)
     assert p.returncode == 0, p.stderr[-2000:]
     steps = [ln for ln in p.stdout.splitlines() if ln.startswith("step ")]
     assert len(steps) == 2 and "seat_coupling" in steps[1], p.stdout

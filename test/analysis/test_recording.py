@@ -17,6 +17,7 @@ from atb_neck_ros.analysis.compare import compare
 from atb_neck_ros.analysis.recording import boundaries
 from atb_neck_ros.analysis.runs import run
 from test import docs  # noqa: E402
+from test.atb import cli
 
 ROOT = Path(__file__).resolve().parents[2]
 CLI = [sys.executable, "-m", "atb_neck_ros.cli"]
@@ -66,8 +67,7 @@ def test_simulated_recording_equals_the_config_result(tmp_path):
         if c == "atb-neck compare out/l7_sim":
             assert "pass by pass" in p.stdout and "reconstructed from published peak" in p.stdout
     rec = tmp_path / "l7_sim"
-    p = subprocess.run(CLI + ["compare", str(rec), "--json"], cwd=ROOT, capture_output=True,
-                       text=True, timeout=300)
+    p = cli("compare", rec, "--json")
     assert p.returncode == 0, p.stderr[-2000:]
     passes = json.loads(p.stdout)["passes"]
     assert len(passes) == 1 and passes[0]["complete"]
@@ -89,8 +89,7 @@ def test_simulated_recording_equals_the_config_result(tmp_path):
 
 
 def test_no_config_and_no_predictions_is_one_line():
-    p = subprocess.run(CLI + ["compare", "bags/l7_drop_10g"], cwd=ROOT, capture_output=True,
-                       text=True, timeout=60)
+    p = cli("compare", "bags/l7_drop_10g")
     assert p.returncode == 2
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and "no --config" in lines[0] and "predicted" in lines[0]

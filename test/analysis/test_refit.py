@@ -3,8 +3,6 @@ validated like every key, kept when a config is written, and re-estimated jointl
 candidate — on a held-out record (`heldout.py`, not our synth path) whose config has its slip
 stiffness set 15 % too stiff."""
 
-import subprocess
-import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -16,14 +14,10 @@ from atb_neck_ros.analysis.runs import run
 from atb_neck_ros.errors import UserError
 
 from . import heldout
+from test.atb import cli as _cli
 
 ROOT = Path(__file__).resolve().parents[2]
 CFG = ROOT / "config" / "l7_slip.yaml"
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=600)
 
 
 def _with_refit(tmp_path, refit):

@@ -8,8 +8,6 @@ topics says so. ``ATB_NECK_UPDATE_DOCS=1`` rewrites the screenshot docs/side_vie
 import os
 import re
 import struct
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +19,7 @@ from atb_neck_ros.analysis.report_motion import motion_frames, side_view_html
 from atb_neck_ros.analysis.runs import run
 from atb_neck_ros.model import build, figure
 from test.browser import needs_browser, open_html
+from test.atb import cli
 
 ROOT = Path(__file__).resolve().parents[2]
 L7 = ROOT / "bags" / "l7_drop_10g"               # reconstruction from published peaks
@@ -31,8 +30,7 @@ SHOT = ROOT / "docs" / "side_view.png"
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("motion") / "l7_report.html"
-    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", "report", L7, "--config",
-                        SLIP, "-o", out], capture_output=True, text=True, cwd=ROOT, timeout=600)
+    p = cli("report", L7, "--config", SLIP, "-o", out)
     assert p.returncode == 0, p.stderr[-2000:]
     return out
 

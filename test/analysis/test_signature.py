@@ -4,8 +4,6 @@ example plugin does, and its fitted config cuts the head-z error. Only assertion
 test-only manifests. (hidden_mount_40 is the README tutorial's bag: test_readme_tutorial.)"""
 
 import json
-import subprocess
-import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -21,6 +19,7 @@ from atb_neck_ros.analysis.runs import run
 from atb_neck_ros.analysis.signature import residual_signature
 
 from .test_hidden_effects import ring_bag
+from test.atb import cli as _cli
 
 ROOT = Path(__file__).resolve().parents[2]
 MOUNTS = ROOT / "test" / "data" / "hidden_mount"
@@ -36,11 +35,6 @@ def _truth(d):
 
 def _seat_cfg():
     return replace(config.load(L7_SLIP), drive_topic="/seat/imu")
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=900)
 
 
 def assert_names_the_mount(entry, truth):

@@ -2,8 +2,6 @@
 Jazzy writes it: the synthesised bags (`atb-neck make-bags`, as the README writes it), the
 output of `atb-neck simulate`, and a recording of `atb-neck record`."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +9,7 @@ import pytest
 import yaml
 
 from atb_neck_ros import bagio
+from test.atb import cli as _cli
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -18,11 +17,6 @@ ROOT = Path(__file__).resolve().parents[2]
 def _distro(bag: Path) -> str:
     info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     return info["ros_distro"]
-
-
-def _cli(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=cwd, timeout=300)
 
 
 @pytest.fixture(scope="module")

@@ -4,14 +4,13 @@ schemas stored in the file) decodes every message of every topic to the same val
 rosbags. Checked on a simulate output (predicted topics) and on bags/l7_drop_10g (the L7
 reconstruction, reconstructed from published peaks; not the original recording)."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from atb_neck_ros.bagio import TYPESTORE
+from test.atb import cli
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -84,10 +83,8 @@ def test_l7_bag_decodes_identically():
 @pytest.fixture(scope="module")
 def simulated(tmp_path_factory):
     out = tmp_path_factory.mktemp("sim") / "sim"
-    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", "simulate",
-                        ROOT / "test" / "data" / "hidden" / "hidden_none",
-                        "--config", ROOT / "config" / "l7_slip.yaml", "--drive", "/seat/imu",
-                        "-o", out], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    p = cli("simulate", ROOT / "test" / "data" / "hidden" / "hidden_none",
+            "--config", ROOT / "config" / "l7_slip.yaml", "--drive", "/seat/imu", "-o", out)
     assert p.returncode == 0, p.stderr
     return out
 

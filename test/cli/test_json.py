@@ -3,13 +3,12 @@ there), and no command writes over the user's config unless told to (`fit --in-p
 written config says at its top what it was made from and keeps the input's comments."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from atb_neck_ros import config
+from test.atb import cli as _cli
 
 ROOT = Path(__file__).resolve().parents[2]
 HIDDEN = ROOT / "test" / "data" / "hidden"
@@ -17,11 +16,6 @@ OFF = ("# my lab's slip model, k1 from the 2019 drop series\n"
        "atb_neck:\n  ros__parameters:\n    drive_topic: /seat/imu   # carriage IMU\n"
        "    effects:\n      slip_joint: {enabled: true, k1: 11383.0, c1: 262.690}\n"
        "      slip_hardening: {enabled: true, k2: 689476.0}\n")
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=900)
 
 
 def _fit(cfg, *extra):

@@ -5,6 +5,7 @@ what it is of) and the estimates figure's legend (an entry for every band drawn)
 import pytest
 
 from atb_neck_ros.cli import population as cli
+from test import atb
 
 KEYS = ("effects.slip_joint.k1", "effects.slip_hardening.k2", "effects.slip_joint.c1")
 UNITS = {KEYS[0]: "N/m", KEYS[1]: "N/m²", KEYS[2]: "N·s/m"}
@@ -81,10 +82,7 @@ def test_every_band_of_the_estimates_figure_has_a_legend_entry():
 
 
 def _atb(*args, cwd):
-    import subprocess
-    import sys
-    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=cwd, timeout=300)
+    return atb.cli(*args, cwd=cwd)
 
 
 @pytest.mark.parametrize("records, msg", [

@@ -1,20 +1,14 @@
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from atb_neck_ros import bagio
 from atb_neck_ros.model import G, ModelSpec, build, simulate
+from test.atb import cli as _cli
 from test.conftest import SLIP, haversine_drive
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=ROOT)
 
 
 @pytest.fixture

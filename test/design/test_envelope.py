@@ -5,8 +5,6 @@ import csv
 import json
 import math
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -19,14 +17,10 @@ from atb_neck_ros.design.sweep import Sweep, run
 from atb_neck_ros.errors import UserError
 from atb_neck_ros.injury import margins, nij, tolerance_set
 from atb_neck_ros.model import G, build, simulate
+from test.atb import cli as _cli
 
 ROOT = Path(__file__).resolve().parents[2]
 FITTED = ROOT / "config" / "l7_fitted.yaml"
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=600)
 
 
 @pytest.fixture(scope="module")

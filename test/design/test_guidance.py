@@ -5,8 +5,6 @@ and the guidance comparison on a box and a (synthetic, test-only) curve."""
 import csv
 import json
 import math
-import subprocess
-import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -18,17 +16,13 @@ from atb_neck_ros.injury.brinkley import brinkley
 from atb_neck_ros.injury.risk import parse_risk, risk_functions
 from atb_neck_ros.errors import UserError
 from atb_neck_ros.model.segments import L7
+from test.atb import cli as _cli
 
 ROOT = Path(__file__).resolve().parents[2]
 README_CMD = ["envelope", "--config", "config/l7_fitted.yaml", "-o", "out/guidance",
               "--cg-frame", "tragion", "--mass", "0:3:0.25", "--cg-x=-0.06:0.04:0.02",
               "--cg-z=-0.02:0.02:0.02", "--pulse", "20", "--pulse", "40", "--risk", "5%",
               "--risk-curve", "nij_parr2013_ais2"]
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=600)
 
 
 def _rows(path):

@@ -5,7 +5,6 @@ definitions (SAE J211: negate y and z; gravity removed: subtract the 1 G up-vect
 sensor's frame; units), the import has to undo them."""
 
 import json
-import subprocess
 import sys
 from pathlib import Path
 
@@ -18,14 +17,10 @@ from atb_neck_ros.errors import UserError
 from atb_neck_ros.importers import import_record
 from atb_neck_ros.model import G
 from atb_neck_ros.synth.pulses import bump, drop_pulse
+from test.atb import cli as _cli
 
 ROOT = Path(__file__).resolve().parents[2]
 T_PRE = 0.295              # s of record before T0 (seated 0.15 s, then free fall)
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=600)
 
 
 def truth(t):

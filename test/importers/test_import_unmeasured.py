@@ -6,8 +6,6 @@ The record is made here from a truth model (l7_slip + head_pitch, a 7 G drop wit
 fore-aft seat bump) with sensor noise on every channel, so the missing axis carries signal."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +16,7 @@ from atb_neck_ros.analysis.unmeasured import MARK
 from atb_neck_ros.model import G, ModelSpec, build, simulate
 from atb_neck_ros.synth import l7
 from atb_neck_ros.synth.pulses import bump, drop_pulse
+from test.atb import cli as _cli
 
 ROOT = Path(__file__).resolve().parents[2]
 HEAD_PITCH = {"S1": 150.0, "S2": 1854.54, "S3": 0.0, "S4": 0.7, "S5": 0.436332, "V1": 1.5,
@@ -29,11 +28,6 @@ COLUMNS = {"seat_x": ("/seat/imu", "linear_acceleration.x", "g"),
            "head_y": ("/head/imu", "linear_acceleration.y", "g"),
            "head_z": ("/head/imu", "linear_acceleration.z", "g"),
            "head_q": ("/head/imu", "angular_velocity.y", "rad/s")}
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=900)
 
 
 def write_lab_csv(path, seed=5):

@@ -4,8 +4,6 @@ accelerations declared body-fixed, the angle in radians, the angular acceleratio
 fail one; the topics agree with what is computed here from the CSV columns directly."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +16,7 @@ from atb_neck_ros.importers import import_record
 from atb_neck_ros.model import G
 from atb_neck_ros.model.chain import to_body as model_to_body
 from atb_neck_ros.importers.kinematics import to_body
+from test.atb import cli
 
 ROOT = Path(__file__).resolve().parents[2]
 MAP = ROOT / "config" / "import" / "nbdl.yaml"
@@ -80,9 +79,7 @@ def test_a_wrong_declaration_fails_a_check_on_every_record(tmp_path, change, fai
 
 def test_wrong_declaration_exits_nonzero_and_prints_fail(tmp_path):
     m = _map(tmp_path, lambda m: m.update(frame="body"))
-    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", "import", str(RECORDS[0]),
-                        "--map", str(m), "-o", str(tmp_path / "bag")], capture_output=True,
-                       text=True, cwd=ROOT, timeout=600)
+    p = cli("import", RECORDS[0], "--map", m, "-o", tmp_path / "bag")
     assert p.returncode == 1 and ": FAIL" in p.stdout, p.stdout + p.stderr
     assert (tmp_path / "bag").exists()          # written: the checks say what is wrong
 

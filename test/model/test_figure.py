@@ -5,8 +5,6 @@ recording; plus the decimation rule, the registration of the measured targets, t
 combined CG by the parallel-axis rule, and the hand-written CDR against rosbags and rclpy."""
 
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +16,7 @@ from atb_neck_ros.messages import BODY_TOPIC, BODY_TYPE, body_cdr, body_markers
 from atb_neck_ros.model import build, figure
 from atb_neck_ros.model.segments import IMU_TO_MASK_TARGET
 from atb_neck_ros.model.simulator import simulate
+from test.atb import cli
 
 ROOT = Path(__file__).resolve().parents[2]
 L7_BAG = ROOT / "bags" / "l7_drop_10g"          # reconstruction from published peaks
@@ -44,9 +43,7 @@ def kinematics(seg, s, th1, th2, torso_dz):
 @pytest.fixture(scope="module")
 def simulated(tmp_path_factory):
     out = tmp_path_factory.mktemp("body") / "sim"
-    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", "simulate", L7_BAG,
-                        "--config", FITTED, "-o", out], capture_output=True, text=True,
-                       cwd=ROOT, timeout=300)
+    p = cli("simulate", L7_BAG, "--config", FITTED, "-o", out)
     assert p.returncode == 0, p.stderr
     from rosbags.rosbag2 import Reader
     msgs = {}

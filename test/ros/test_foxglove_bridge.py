@@ -6,7 +6,6 @@ client offers both subprotocols; foxglove-sdk 0.30 accepts only foxglove.sdk.v1.
 import json
 import queue
 import struct
-import subprocess
 import sys
 import threading
 import time
@@ -20,6 +19,7 @@ from atb_neck_ros import bagio, config
 from atb_neck_ros.bagio import TYPESTORE
 from atb_neck_ros.messages import BODY_TOPIC, BODY_TYPE, PREDICTED_TOPICS
 
+from test.atb import cli
 from test.bagio.test_foxglove_readable import flatten
 
 websockets = pytest.importorskip("websockets")
@@ -101,10 +101,8 @@ def _port(proc, timeout=30.0):
 @pytest.fixture(scope="module")
 def sim(tmp_path_factory):
     out = tmp_path_factory.mktemp("view") / "sim"
-    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", "simulate",
-                        ROOT / "test" / "data" / "hidden" / "hidden_none", "--config", CFG,
-                        "--drive", "/seat/imu", "-o", out], capture_output=True, text=True,
-                       cwd=ROOT, timeout=300)
+    p = cli("simulate", ROOT / "test" / "data" / "hidden" / "hidden_none", "--config", CFG,
+            "--drive", "/seat/imu", "-o", out)
     assert p.returncode == 0, p.stderr
     return out
 

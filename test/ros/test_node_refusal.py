@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from test.atb import cli
 from test.ros.harness import ROOT  # noqa: F401  (puts this process on the isolated domain)
 
 NODE = Path(sys.executable).with_name("head_neck_node")
@@ -25,8 +26,6 @@ def test_node_refusal_names_file_parameter_unit_and_range(tmp_path):
     assert lines == [f"head_neck_node: error: {cfg}: effects.slip_joint.k1: 500000 N/m is "
                      f"outside [1000, 100000] N/m"], lines
     # the CLI's wording for the same file
-    q = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", "simulate",
-                        ROOT / "bags" / "l7_drop_10g", "--config", cfg, "-o", tmp_path / "o"],
-                       capture_output=True, text=True, timeout=60, cwd=ROOT)
+    q = cli("simulate", ROOT / "bags" / "l7_drop_10g", "--config", cfg, "-o", tmp_path / "o")
     assert q.returncode == 2
     assert q.stderr.strip().split("error: ", 1)[1] == lines[0].split("error: ", 1)[1]

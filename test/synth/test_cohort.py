@@ -2,8 +2,6 @@
 inside the thesis's nine-subject envelopes (§5.1), labelled SYNTHETIC everywhere the L7 bag
 says reconstruction, with a subjects file the other commands read and a test-only truth."""
 
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -13,6 +11,7 @@ from atb_neck_ros import bagio
 from atb_neck_ros.model import G
 from atb_neck_ros.model import subjects as S
 from atb_neck_ros.synth import cohort
+from test.atb import cli
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
 
@@ -20,8 +19,7 @@ ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
 @pytest.fixture(scope="module")
 def made(tmp_path_factory):
     out = tmp_path_factory.mktemp("cohort")
-    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", "make-bags", "--cohort",
-                        str(out)], capture_output=True, text=True, cwd=ROOT, timeout=600)
+    p = cli("make-bags", "--cohort", out)
     assert p.returncode == 0, p.stderr
     assert "SYNTHETIC" in p.stdout and "subject C09 (9/9)" in p.stderr
     return out
@@ -72,9 +70,7 @@ def test_synthetic_labels_everywhere(made):
         assert custom["provenance"].startswith("SYNTHETIC") and "test_time_zero_ns" in custom
     # what a user sees: compare's note line names it, as it names the L7 reconstruction
     rec = S.load(made / "subjects.yaml").records[0]
-    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", "compare", str(rec.bag),
-                        "--config", "config/l7_slip.yaml", "--drive", "/seat/imu"],
-                       capture_output=True, text=True, cwd=ROOT, timeout=600)
+    p = cli("compare", rec.bag, "--config", "config/l7_slip.yaml", "--drive", "/seat/imu")
     assert p.returncode == 0, p.stderr
     assert "note: this bag is SYNTHETIC" in p.stdout
 
