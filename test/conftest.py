@@ -28,3 +28,26 @@ def pytest_configure(config):
                             "test runs in the form README.md or docs/ shows (test/docs.py)")
     config.addinivalue_line("markers", "quotes(heading, ...): the docs section(s) whose quoted "
                             "output this test compares with a run (test/docs.py)")
+
+
+# Modules whose tests take the longest (seconds over the module, CI's --durations on a fresh
+# clone), run first: the xdist workers (scripts/test: --dist worksteal) then start on them and
+# end on short tests, so no worker sits idle while the other finishes one long test. Others
+# keep their collection order after these.
+SLOW_FIRST = ("test/ros/test_faults.py", "test/analysis/test_heldout_verdicts.py",
+              "test/analysis/test_heldout_chains.py", "test/analysis/test_population_cli.py",
+              "test/analysis/test_report_browser.py", "test/bagio/test_recover.py",
+              "test/analysis/test_volunteers.py", "test/ros/test_live_readme.py",
+              "test/analysis/test_helmet_chain.py", "test/analysis/test_batch.py",
+              "test/test_readme_loop.py", "test/test_readme_tutorial.py",
+              "test/ros/test_hand_started.py", "test/analysis/test_iso18571.py",
+              "test/analysis/test_signature.py")
+
+
+def pytest_collection_modifyitems(config, items):
+    rank = {m: k for k, m in enumerate(SLOW_FIRST)}
+
+    def order(item):
+        path = item.nodeid.split("::", 1)[0]
+        return rank.get(path, len(rank))
+    items.sort(key=order)               # stable: each module's tests stay in their order

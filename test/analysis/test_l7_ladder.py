@@ -10,6 +10,7 @@ import pytest
 from atb_neck_ros import config
 from atb_neck_ros.analysis.ladder import ladder
 from atb_neck_ros.analysis.runs import run
+from test import atb
 
 ROOT = Path(__file__).resolve().parents[2]
 BAG = ROOT / "bags" / "l7_drop_10g"
@@ -20,7 +21,12 @@ def _hidden_by_reconstruction():
 
 
 @pytest.fixture(scope="module")
-def steps():
+def steps(tmp_path_factory):
+    """The ladder, once a session for every worker (`test.atb.once`)."""
+    return atb.once(tmp_path_factory, "l7_ladder", _l7_ladder)
+
+
+def _l7_ladder(_):
     cfg = replace(config.load(ROOT / "config" / "l7_slip.yaml"), drive_topic="/seat/imu")
     return ladder(run(cfg, BAG))
 

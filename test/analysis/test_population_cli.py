@@ -14,7 +14,7 @@ import pytest
 import yaml
 
 from atb_neck_ros.design import population_envelope as penv
-from test import docs
+from test import atb as shared, docs
 
 ROOT = Path(__file__).resolve().parents[2]
 DOC = ROOT / "docs" / "population.md"
@@ -28,13 +28,20 @@ def doc_commands():
 
 
 def atb(args, cwd, timeout=900):
+    """A real process: the walk-through as typed, and the commands whose work runs on pools."""
     return subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *args], cwd=cwd,
                           capture_output=True, text=True, timeout=timeout)
 
 
 @pytest.fixture(scope="module")
 def walk(tmp_path_factory):
-    d = tmp_path_factory.mktemp("population_doc")
+    """The walk-through run once a session (`test.atb.once`), in a copy of its own for the
+    tests of this worker (they write beside it)."""
+    runs = shared.once(tmp_path_factory, "population_doc", _walk)
+    return shared.private_copy(tmp_path_factory, "population_doc"), runs
+
+
+def _walk(d):
     for sub in ("config", "bags"):
         (d / sub).symlink_to(ROOT / sub)
     runs = []
@@ -42,7 +49,7 @@ def walk(tmp_path_factory):
         p = atb(shlex.split(c)[1:], d)
         assert p.returncode == 0, (c, p.stderr[-3000:])
         runs.append((c, p))
-    return d, runs
+    return runs
 
 
 def _pop(d, name="population"):
@@ -193,8 +200,8 @@ def test_typical_yaml_is_accepted_by_the_commands(walk):
     d, runs = walk
     sim = json.loads(runs[2][1].stdout)
     assert sim["config"].endswith("typical.yaml") and (d / "out" / "typical_C01").exists()
-    p = atb(["compare", "out/cohort/bags/C01_h0", "--config", "out/population/typical.yaml",
-             "--json"], d)
+    p = shared.cli("compare", "out/cohort/bags/C01_h0", "--config",
+                   "out/population/typical.yaml", "--json", cwd=d)
     assert p.returncode == 0, p.stderr
     assert json.loads(p.stdout)["channels"]["head_fz"]["rms"] < 10.0      # m/s²
     from atb_neck_ros import config
@@ -236,8 +243,8 @@ def test_bad_input_is_one_line(walk, args, msg):
     two["records"] = [r for r in two["records"] if r["subject"] in ("C01", "C02")]
     (d / "out" / "cohort" / "two.yaml").write_text(yaml.safe_dump(two))
     args = [a.replace("two.yaml", "out/cohort/two.yaml") for a in args]
-    p = atb(["population", *args, "--config", "config/l7_fitted.yaml", "-o",
-             "out/pop_err"], d)
+    p = shared.cli("population", *args, "--config", "config/l7_fitted.yaml", "-o",
+                   "out/pop_err", cwd=d)
     assert p.returncode == 2
     lines = p.stderr.strip().splitlines()
     assert lines[-1].startswith("atb-neck: error:") and msg in lines[-1], p.stderr
@@ -246,11 +253,11 @@ def test_bad_input_is_one_line(walk, args, msg):
 
 def test_envelope_population_bad_input_is_one_line(tmp_path):
     (tmp_path / "bad.json").write_text("{}")
-    p = atb(["envelope", "--population", str(tmp_path / "bad.json"), "-o",
-             str(tmp_path / "e")], tmp_path)
+    p = shared.cli("envelope", "--population", tmp_path / "bad.json", "-o", tmp_path / "e",
+                   cwd=tmp_path)
     assert p.returncode == 2 and "give --config" in p.stderr and "Traceback" not in p.stderr
-    p = atb(["envelope", "--population", str(tmp_path / "bad.json"), "--config",
-             str(ROOT / "config" / "l7_fitted.yaml"), "-o", str(tmp_path / "e")], tmp_path)
+    p = shared.cli("envelope", "--population", tmp_path / "bad.json", "--config",
+                   ROOT / "config" / "l7_fitted.yaml", "-o", tmp_path / "e", cwd=tmp_path)
     assert p.returncode == 2 and "not a population file" in p.stderr
 
 

@@ -7,12 +7,11 @@ report from its predicted topics (`atb-neck simulate` writes them, no DDS needed
 real volunteer's (NBDL 1635 with the typical model: the record's own frames)."""
 
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
+from test import atb
 from test.browser import needs_browser, open_html
 from test.importers.test_import_unmeasured import COLUMNS, write_lab_csv, write_map
 
@@ -57,15 +56,18 @@ REPORTS = ("ladder", "nox", "l7", "recording", "volunteer")
 
 
 def _cli(*args):
-    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)],
-                       capture_output=True, text=True, cwd=ROOT, timeout=1200)
+    p = atb.cli(*args)
     assert p.returncode == 0, p.stderr[-2000:]
     return p
 
 
 @pytest.fixture(scope="module")
 def reports(tmp_path_factory):
-    d = tmp_path_factory.mktemp("reports")
+    """The five reports, made once a session for every worker (`test.atb.once`)."""
+    return atb.once(tmp_path_factory, "browser_reports", _make_reports)
+
+
+def _make_reports(d):
     write_lab_csv(d / "lab.csv")
     for name, cols, more in (("ladder", list(COLUMNS), ["--ladder"]),
                              ("nox", [c for c in COLUMNS if c != "seat_x"], [])):
