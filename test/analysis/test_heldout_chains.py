@@ -34,6 +34,8 @@ from atb_neck_ros.analysis import completeness
 from atb_neck_ros.analysis.ladder import ladder
 from atb_neck_ros.analysis.runs import run
 
+from test import atb as shared
+
 from . import heldout
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -94,10 +96,13 @@ def _ladder(tmp_path_factory, fam, dm, dx, ratio, seed):
     key = (fam, dm, dx, ratio, seed)
     if key not in _LADDERS:
         effects, pulse = _family(fam, dm, dx)
-        path = tmp_path_factory.mktemp("chains") / "_".join(map(str, key))
-        heldout.make_bag(path, effects, None, pulse, ratio * heldout.HEAD_SIGMA, seed=seed)
-        cfg = replace(config.load(ROOT / "config" / "l7_slip.yaml"), drive_topic="/seat/imu")
-        steps = ladder(run(cfg, path))
+
+        def build(d):       # once a session for every worker (test.atb.once)
+            path = d / "_".join(map(str, key))
+            heldout.make_bag(path, effects, None, pulse, ratio * heldout.HEAD_SIGMA, seed=seed)
+            cfg = replace(config.load(ROOT / "config" / "l7_slip.yaml"), drive_topic="/seat/imu")
+            return ladder(run(cfg, path))
+        steps = shared.once(tmp_path_factory, f"chain_{shared.key(key)}", build)
         _LADDERS[key] = (steps, effects)
         print(f"{key}: " + " → ".join(f"{s['added']} ({s['confidence']}, "
                                       f"{s['combined_over_floor']:.2f}× floor)"

@@ -23,6 +23,8 @@ from atb_neck_ros import config
 from atb_neck_ros.analysis.diagnosis import diagnose
 from atb_neck_ros.analysis.runs import run
 
+from test import atb as shared
+
 from . import heldout
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -78,6 +80,7 @@ def bags(tmp_path_factory):
                                                 ratio * heldout.HEAD_SIGMA, seed=seed,
                                                 mount_wz=mount, clock_offset=clock))
         return made[key]
+    make.once = lambda name, build: shared.once(tmp_path_factory, name, build)
     return make
 
 
@@ -86,9 +89,10 @@ _DIAGNOSES = {}
 
 def _diagnose(bags, key, *args, **kw):
     if key not in _DIAGNOSES:
-        path, truth = bags(key, *args, **kw)
-        d = diagnose(run(_cfg(), path), progress=lambda m: None)
-        _DIAGNOSES[key] = (d, truth)
+        def build(_):       # once a session for every worker (test.atb.once)
+            path, truth = bags(key, *args, **kw)
+            return diagnose(run(_cfg(), path), progress=lambda m: None), truth
+        _DIAGNOSES[key] = d, truth = bags.once(f"heldout_{shared.key(key)}", build)
         v, best = d["verdict"], d["candidates"][0]
         print(f"{key}: baseline {d['baseline_rms_over_noise']:.2f}× floor -> "
               f"{v['missing_effect']} {v['confidence']}; best {best['effect']} ΔBIC "
