@@ -21,7 +21,7 @@ from atb_neck_ros import bagio  # noqa: E402
 from atb_neck_ros.messages import PREDICTED_TOPICS  # noqa: E402
 from atb_neck_ros.ros.replay import expected_counts  # noqa: E402
 from test.bagio import strict  # noqa: E402
-from test import docs  # noqa: E402
+from test import atb, docs  # noqa: E402
 
 TITLE = "Record by hand: recorder, node and player started as a ROS user starts them"
 BAG, CFG = ROOT / "bags" / "l7_drop_10g", ROOT / "config" / "l7_slip.yaml"
@@ -41,8 +41,7 @@ def _env():
 
 
 def _cli(*args):
-    p = subprocess.run([sys.executable, "-m", "atb_neck_ros.cli", *map(str, args)], cwd=ROOT,
-                       capture_output=True, text=True, timeout=300)
+    p = atb.cli(*args)          # the analysis of the recording: in this process
     assert p.returncode == 0, p.stderr[-2000:]
     return p.stdout
 
