@@ -22,6 +22,10 @@ from atb_neck_ros.messages import BODY_TOPIC, BODY_TYPE, PREDICTED_TOPICS
 from test.atb import cli
 from test.bagio.test_foxglove_readable import flatten
 
+# s for `atb-neck view` to exit after SIGINT: it stops its playback thread (≤ 2 s) and the
+# websocket server; at load 6–12 that took over 5 s twice in mixed runs (it is 0.1 s alone)
+VIEW_STOP_S = 20.0
+
 websockets = pytest.importorskip("websockets")
 BAG = ROOT / "bags" / "l7_drop_10g"
 CFG = ROOT / "config" / "l7_slip.yaml"
@@ -146,7 +150,7 @@ def test_view_streams_a_bag_with_play_controls(sim):
         assert len(again) >= 50 and min(ns for _, ns, _ in again) >= mid
         assert [ns for _, ns, _ in again] == sorted(ns for _, ns, _ in again)
         client.ws.close()
-        assert procs.sigint(view, 5.0) == 0, procs.tail(view)
+        assert procs.sigint(view, VIEW_STOP_S) == 0, procs.tail(view)
     finally:
         procs.stop_all()
 
@@ -209,7 +213,7 @@ def test_view_live_forwards_the_running_node():
         diags = [client.decode(t, p) for t, _, p in got if t == "/diagnostics"]
         assert diags and all(s.name for d in diags for s in d.status)
         client.ws.close()
-        assert procs.sigint(view, 5.0) == 0, procs.tail(view)
+        assert procs.sigint(view, VIEW_STOP_S) == 0, procs.tail(view)
         assert procs.sigint(node, 3.0) == 0, procs.tail(node)
     finally:
         procs.stop_all()
