@@ -84,11 +84,21 @@ MIN_LEVEL_FRACTION = 0.05  # of the pre-impact samples, for a level to count
 
 
 def pre_impact_levels(z_g: np.ndarray) -> dict:
-    """Fractions of pre-impact samples (z in G, z up) near −1, 0 and +1 G, and the mean."""
+    """Fractions of pre-impact samples (z in G, z up) near −1, 0 and +1 G, their mean and
+    count (no samples: fractions 0, mean None — a record that starts at its impact)."""
     z = np.asarray(z_g, float)
+    if not z.size:
+        return {"-1G": 0.0, "+0G": 0.0, "+1G": 0.0, "mean": None, "n": 0}
     out = {f"{lvl:+d}G": float(np.mean(np.abs(z - lvl) < LEVEL_TOL_G)) for lvl in (-1, 0, 1)}
-    out["mean"] = float(np.mean(z)) if z.size else float("nan")
+    out.update(mean=float(np.mean(z)), n=int(z.size))
     return out
+
+
+def _levels_words(name, v) -> str:
+    if not v["n"]:
+        return f"{name}: no pre-impact samples"
+    return (f"{name}: mean {v['mean']:+.2f} G, at -1 G {100 * v['-1G']:.0f} %, "
+            f"0 G {100 * v['+0G']:.0f} %, +1 G {100 * v['+1G']:.0f} %")
 
 
 def decide_gravity(vertical: dict, mode: str = "auto") -> GravityDecision:
@@ -102,9 +112,7 @@ def decide_gravity(vertical: dict, mode: str = "auto") -> GravityDecision:
     ``--gravity included``). ``mode`` 'included' / 'removed' forces the answer.
     """
     levels = {name: pre_impact_levels(z) for name, z in vertical.items()}
-    shown = "; ".join(f"{n}: mean {v['mean']:+.2f} G, at -1 G {100 * v['-1G']:.0f} %, "
-                      f"0 G {100 * v['+0G']:.0f} %, +1 G {100 * v['+1G']:.0f} %"
-                      for n, v in levels.items())
+    shown = "; ".join(_levels_words(n, v) for n, v in levels.items())
     if mode in ("included", "removed"):
         return GravityDecision(mode, f"forced by --gravity {mode} (pre-impact {shown})", levels)
     if mode != "auto":

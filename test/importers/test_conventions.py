@@ -82,3 +82,17 @@ def test_resampling_keeps_the_band_and_does_not_alias():
     assert np.sqrt(np.mean(err ** 2)) < 0.01
     # a zero-padded FIR would pull the end samples to ≈ G/2; padtype="line" keeps the level
     assert abs(y[0] - G) < 0.02 * G and abs(y[-1] - G) < 0.02 * G
+
+
+def test_a_record_without_pre_impact_samples_says_so_never_nan():
+    """A record that starts at its impact has no pre-impact samples: the reason says so (it
+    printed "mean +nan G, at -1 G nan %"), and auto cannot decide, in one line."""
+    import numpy as np
+    import pytest
+    from atb_neck_ros.errors import UserError
+    from atb_neck_ros.importers import conventions as cv
+    d = cv.decide_gravity({"seat z": np.array([])}, "removed")
+    assert "no pre-impact samples" in d.reason and "nan" not in d.reason
+    with pytest.raises(UserError, match="no pre-impact samples"):
+        cv.decide_gravity({"seat z": np.array([])}, "auto")
+    assert cv.pre_impact_levels(np.array([1.0, 1.1]))["n"] == 2
