@@ -39,7 +39,9 @@ RESIDUAL, DIAGNOSTICS = "/predicted/head/residual", "/diagnostics"
 BRINKLEY = "/predicted/injury/brinkley"         # one per drive sample, like PREDICTED_TOPICS
 DRAIN_TIMEOUT, STALL_TIMEOUT = 600.0, 15.0     # s: at most, and without any progress
 PLAY_WAIT, PLAY_DELAY = 30.0, 0.5              # s: the player's discovery wait and delay
-PLAY_BOUND = PLAY_WAIT + PLAY_DELAY + 5.0      # s beyond the bag's own playing time
+# s beyond the bag's own playing time before a silent player is a stall: its own bounds and
+# 30 s for its start-up (imports and DDS on a saturated CPU)
+PLAY_BOUND = PLAY_WAIT + PLAY_DELAY + 30.0
 EXIT_CHILD_FAILED, EXIT_INCOMPLETE = 1, 3
 
 

@@ -257,7 +257,8 @@ HOG = "import time\nend = time.time() + {t}\nwhile time.time() < end:\n    pass\
 
 # replay with its player replaced: "publish" plays the bag, then hangs as a player does whose
 # reliable writer is never acknowledged (one replay in five under a saturated CPU waited 400 s
-# there); "silent" hangs without publishing. The replay's bounds are shortened to keep it quick.
+# there); "silent" hangs without publishing, and its replay's bounds are shortened to keep it
+# quick (a player starting on a loaded machine needs the real ones).
 HANGING_PLAYER = """
 import sys
 from atb_neck_ros.ros import replay as r
@@ -269,7 +270,8 @@ def start(args, env, log_path):
         args = [args[0], "-c", code, "play", *args[4:]]
     return real_start(args, env, log_path)
 r.start = start
-r.PLAY_BOUND, r.STALL_TIMEOUT = 2.0, 3.0
+if mode == "silent":        # nothing will come: judge the stall soon (publish keeps the bounds)
+    r.PLAY_BOUND, r.STALL_TIMEOUT = 2.0, 3.0
 from atb_neck_ros.cli import main
 sys.exit(main(sys.argv[2:]))
 """
