@@ -11,6 +11,7 @@ The hooks (all optional; see :class:`Effect`):
 
 ``frees``          a coordinate it unlocks: SLIP, NECK_PITCH or HEAD_PITCH;
 ``force(p)``       -> (coordinate, term(x, x_rate, t, t_on)): a generalised force (N or N·m);
+                   coordinate FLEXION: a moment on θ1 + θ2 (head on torso), on both joints;
 ``drive_filter(p)`` -> DriveFilter: states between the drive and the torso;
 ``segments(p, seg)`` -> seg: changed mass properties (dataclasses.replace);
 ``measurement(p)`` -> Measurement: between the body and a sensor, mapping predicted head-IMU
@@ -48,10 +49,10 @@ The example plugin ``examples/effects/sensor_mount.py`` (a resonant head-IMU mou
 file; ``atb-neck diagnose BAG --config CFG --plugin examples/effects/sensor_mount.py`` tries it.
 """
 
-from .model.effects.base import (COORDINATE_NAMES, HEAD_PITCH, NECK_PITCH, SENSOR_CHANNELS, SLIP,
-                                 DriveFilter, Effect, Measurement, Param)
+from .model.effects.base import (COORDINATE_NAMES, FLEXION, HEAD_PITCH, NECK_PITCH,
+                                 SENSOR_CHANNELS, SLIP, DriveFilter, Effect, Measurement, Param)
 from .model.measurement import base_excited, linear_measurement
 
-__all__ = ["COORDINATE_NAMES", "DriveFilter", "Effect", "HEAD_PITCH", "Measurement",
+__all__ = ["COORDINATE_NAMES", "DriveFilter", "Effect", "FLEXION", "HEAD_PITCH", "Measurement",
            "NECK_PITCH", "Param", "SENSOR_CHANNELS", "SLIP", "base_excited",
            "linear_measurement"]

@@ -49,7 +49,7 @@ def scatter(buf: np.ndarray, dest: np.ndarray, rows: np.ndarray) -> None:
     repeat a pattern (:func:`period`), else one scatter through a byte index. (Measured on a
     30 s ``simulate``, 240 000 rows, 57 MB: the NumPy paths 0.7 s, the pattern search 0.2 s
     of it, since the 50 Hz figure markers break the pattern of the 1 kHz topics.)"""
-    from ..model.kernel import compiled
+    from ..model.jit import compiled
     fn = compiled(scatter_rows)
     if fn is not None:
         fn(buf, np.ascontiguousarray(dest, np.int64), np.ascontiguousarray(rows, np.uint8))

@@ -56,16 +56,18 @@ class Model:
     spec: ModelSpec
     segments: Segments
     free: tuple
-    terms: tuple                  # per coordinate: tuple of term(x, x_rate, t, t_on)
+    terms: tuple                  # per s, θ1, θ2, φ = θ1+θ2: tuple of term(x, x_rate, t, t_on)
     drive_filter: Optional[DriveFilter]
     measurements: tuple = ()      # sensor-side effects (docs/design.md §8.2), applied after the body
 
 
 def joint_forces(terms):
     """``joint(q0, q1, q2, v0, v1, v2, t, t_on) -> (Q0, Q1, Q2)``: Q_joint of a built model's
-    force terms (``Model.terms``: per coordinate, a tuple of ``term(x, x_rate, t, t_on)``),
-    summed in registry order as the compiled kernel sums the library's laws."""
-    t_s, t_1, t_2 = terms
+    force terms (``Model.terms``: per coordinate s, θ1, θ2 and the total flexion φ = θ1 + θ2
+    (``effects.base.FLEXION``), a tuple of ``term(x, x_rate, t, t_on)``), summed in registry
+    order as the compiled kernel sums the library's laws. A moment on φ acts on θ1 and θ2
+    alike (virtual work M·δφ, δφ = δθ1 + δθ2); with no such term the sums are untouched."""
+    t_s, t_1, t_2, t_f = terms
 
     def joint(q0, q1, q2, v0, v1, v2, t, t_on):
         Q0 = 0.0
@@ -77,6 +79,11 @@ def joint_forces(terms):
         Q2 = 0.0
         for f in t_2:
             Q2 += f(q2, v2, t, t_on)
+        if t_f:
+            Qf = 0.0
+            for f in t_f:
+                Qf += f(q1 + q2, v1 + v2, t, t_on)
+            Q1, Q2 = Q1 + Qf, Q2 + Qf
         return Q0, Q1, Q2
     return joint
 
@@ -118,7 +125,7 @@ def build(spec: ModelSpec) -> Model:
     """Assemble the model the integrator steps (docs/design.md §4.2 hooks), after :func:`check_spec`."""
     check_spec(spec)
     seg = spec.segments
-    free, terms, dfilter, sensors = set(), ([], [], []), None, []
+    free, terms, dfilter, sensors = set(), ([], [], [], []), None, []
     for name in REGISTRY:                       # registry order: deterministic assembly
         if name not in spec.effects:
             continue

@@ -32,6 +32,10 @@ VALUES = {
     "active_muscle": {"t_delay": 0.02, "tau": 0.02, "K_m": 2e4, "C_m": 300.0},
     "seat_coupling": {"omega": 60.0, "zeta": 0.3},
     "helmet_mass": {"dm": 1.2, "dx": 0.03, "dz": 0.02},
+    # the hysteresis engages in the drive below (φ = θ1 + θ2 up to ≈ 0.2 rad); the contact,
+    # at its smallest angle, does not (engaged: test_flexion_effects)
+    "chin_chest": {"phi_c": 0.6, "K_c": 500.0, "C_c": 5.0},
+    "flexion_hysteresis": {"phi_h": 0.05, "K_h": 800.0, "r_u": 0.3},
 }
 
 
@@ -68,7 +72,9 @@ def kernel_state(model, x):
 
 
 def test_every_library_combination_is_covered():
-    assert len(COMBOS) == 144
+    # 144 without the two flexion effects; each joins the 36 combinations with both pitch
+    # joints, alone or together: 144 + 3·36
+    assert len(COMBOS) == 252
     assert set(kernel.KNOWN) == set(REGISTRY)
 
 

@@ -8,7 +8,10 @@ needs, and the hooks through which it enters the equations of motion (docs/desig
     the generalised coordinate it unlocks (0 = slip s, 1 = neck pitch θ1, 2 = head pitch θ2);
 ``force``
     ``force(p) -> (coordinate, term)`` with ``term(x, x_rate, t, t_on)`` the generalised force
-    it adds on that coordinate (N or N·m);
+    it adds on that coordinate (N or N·m); coordinate 3 (``FLEXION``) is the total flexion
+    φ = θ1 + θ2, the head's pitch relative to the driven segment: a moment M on φ (a couple
+    between head and torso) is M on θ1 and on θ2 alike (∂φ/∂θ1 = ∂φ/∂θ2 = 1, virtual work
+    M·δφ), added in ``model.joint_forces`` only;
 ``drive_filter``
     ``drive_filter(p) -> DriveFilter`` turning the drive specific force into the torso's;
 ``segments``
@@ -28,6 +31,9 @@ from typing import Callable, Optional
 
 SLIP, NECK_PITCH, HEAD_PITCH = 0, 1, 2
 COORDINATE_NAMES = ("c7_t1_slip", "c7_t1_pitch", "c0_c1_pitch")
+# what a force may also act on (not a coordinate of its own): φ = θ1 + θ2, head pitch
+# relative to the driven segment; its moment enters both pitch coordinates
+FLEXION = 3
 # predicted head-IMU channels a measurement effect may map (names of the simulator's outputs):
 # specific force x, z at the head IMU point (head frame, m/s²) and head pitch rate (rad/s)
 SENSOR_CHANNELS = ("head_fx", "head_fz", "head_rate")
