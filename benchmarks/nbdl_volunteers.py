@@ -10,9 +10,11 @@ of the other six (one parameter set fitted to the six together) against the refe
 must beat: the mean response of the other six.
 
 The fit: bounded least squares (scipy) of the slip joint, both pitch joints (S1, V1, the stop
-S2 beyond S5, the neutral angle θ0), the neck length (a factor on the C7–T1 → OC and → neck CG
+S2 beyond S5 and its unloading factor S4, the neutral angle θ0), the frontal-flexion effects
+(chin_chest, flexion_hysteresis), the neck length (a factor on the C7–T1 → OC and → neck CG
 vectors) and the head CG (= the head IMU point, which the records cannot tell apart), on the
-four record-frame curves each divided by its measured peak. The record-frame curves are what
+four record-frame curves each divided by its measured peak; a volunteer's own fit first
+without the flexion additions, then with all from there. The record-frame curves are what
 these records measure; the package's own fit (atb-neck fit) whitens sensor-frame channels by a
 noise floor that a model this far from the data never reaches.
 """
@@ -39,6 +41,7 @@ from atb_neck_ros.analysis import record_frame  # noqa: E402
 from atb_neck_ros.analysis.iso18571 import iso18571  # noqa: E402
 from atb_neck_ros.bagio import read_bag  # noqa: E402
 from atb_neck_ros.model import ModelSpec, build, simulate  # noqa: E402
+from atb_neck_ros.model.effects import REGISTRY  # noqa: E402
 from atb_neck_ros.model.segments import L7  # noqa: E402
 
 RECORDS = ROOT / "data" / "nbdl" / "15g"
@@ -52,13 +55,26 @@ FITTED = (("neck_pitch", "S1", 0, 500), ("neck_pitch", "V1", 0, 20), ("neck_pitc
           ("head_pitch", "S1", 0, 500), ("head_pitch", "V1", 0, 20), ("head_pitch", "S2", 0, 2e4),
           ("head_pitch", "S5", 0.05, 1.0), ("head_pitch", "theta0", -0.5, 0.5),
           ("slip_joint", "k1", 1e3, 1e5), ("slip_joint", "c1", 0, 3000),
+          # what frontal flexion needs beyond them (library bounds): the stops' unloading
+          # factor S4 (held at GEBOD's 0.7 before), chin-chest contact, flexion hysteresis
+          ("neck_pitch", "S4", 0, 1), ("head_pitch", "S4", 0, 1),
+          ("chin_chest", "phi_c", 0.6, 1.6), ("chin_chest", "K_c", 0, 1e4),
+          ("chin_chest", "C_c", 0, 100),
+          ("flexion_hysteresis", "phi_h", 0.05, 1.5), ("flexion_hysteresis", "K_h", 0, 2e4),
+          ("flexion_hysteresis", "r_u", 0, 1),
           ("segments", "neck_length", 0.7, 1.4), ("segments", "cg_x", -0.02, 0.06),
           ("segments", "cg_z", 0.0, 0.08))
+# the fit's first stage moves these only (the frontal-flexion additions held where they
+# exert nothing); the second stage moves all from there, so it never ends worse
+FIRST = np.array([i for i in range(len(FITTED)) if not 12 <= i < 20])
 # where each volunteer's own fit starts (not the shipped typical model, so that re-deriving it
-# does not start from itself): L7's geometry, GEBOD's stops (S2, S5) and damping V1 with a
-# soft spring S1 = 20 N·m/rad, the thesis's slip joint (k1 8756.34 N/m, c1 262.690 N·s/m)
+# does not start from itself): L7's geometry, GEBOD's stops (S2, S5, S4 = 0.7) and damping V1
+# with a soft spring S1 = 20 N·m/rad, the thesis's slip joint (k1 8756.34 N/m, c1 262.690
+# N·s/m); contact and hysteresis absent (K_c = C_c = K_h = 0) at angles the heads reach
+# (1.0 and 0.6 rad of flexion from T1), so that their gradients are not zero there
 START = np.array([20.0, 0.647362, 1854.54, 0.436332, 0.0, 20.0, 0.647362, 1854.54, 0.436332,
-                  0.0, 8756.34, 262.690, 1.0, *L7.oc_to_head_cg])
+                  0.0, 8756.34, 262.690, 0.7, 0.7, 1.0, 0.0, 0.0, 0.6, 0.0, 0.5,
+                  1.0, *L7.oc_to_head_cg])
 
 
 class Record:
@@ -98,6 +114,14 @@ def values_of(spec) -> np.ndarray:
     return np.array(out + [lam, *seg.oc_to_head_cg])
 
 
+def fitted_base(spec) -> ModelSpec:
+    """``spec`` with every effect FITTED moves, those it lacks at their typical values."""
+    eff = {k: dict(v) for k, v in spec.effects.items()}
+    for name in dict.fromkeys(f[0] for f in FITTED if f[0] != "segments"):
+        eff.setdefault(name, REGISTRY[name].typical())
+    return ModelSpec(eff, spec.onset_threshold, spec.max_step, spec.segments)
+
+
 def spec_of(base, x) -> ModelSpec:
     eff = {k: dict(v) for k, v in base.effects.items()}
     for (name, p, _, _), v in zip(FITTED, x):
@@ -123,21 +147,35 @@ def residual(rec, spec) -> np.ndarray:
 
 def fit(args) -> np.ndarray:
     """One parameter set for the records ``recs`` together (one record: its own fit), by
-    bounded least squares from ``x0`` (None: ``base``'s values)."""
-    recs, base, x0, nfev = args
+    bounded least squares from ``x0`` (None: ``base``'s values) over the parameters
+    ``free`` (indices into FITTED; the rest held at ``x0``)."""
+    recs, base, x0, nfev, *free = args
     lo, hi = np.array([f[2] for f in FITTED]), np.array([f[3] for f in FITTED])
     x0 = np.clip(values_of(base) if x0 is None else x0, lo, hi)
-    return least_squares(lambda x: np.concatenate([residual(r, spec_of(base, x))
-                                                   for r in recs]),
-                         x0, bounds=(lo, hi), x_scale=hi - lo, diff_step=1e-3,
-                         max_nfev=nfev).x
+    idx = free[0] if free else np.arange(len(FITTED))
+
+    def full(z):
+        x = x0.copy()
+        x[idx] = z
+        return x
+    z = least_squares(lambda z: np.concatenate([residual(r, spec_of(base, full(z)))
+                                                for r in recs]),
+                      x0[idx], bounds=(lo[idx], hi[idx]), x_scale=hi[idx] - lo[idx],
+                      diff_step=1e-3, max_nfev=nfev).x
+    return full(z)
 
 
-def fit_all(tasks) -> list:
-    """``fit`` of each task, on the machine's cores (each a process)."""
+def own_fit(args) -> np.ndarray:
+    """A volunteer's own fit in two stages: FIRST from START, then every parameter."""
+    rec, base = args
+    return fit(([rec], base, fit(([rec], base, START, 600, FIRST)), 300))
+
+
+def fit_all(tasks, how=fit) -> list:
+    """``how`` (``fit``, ``own_fit``) of each task, on the machine's cores (each a process)."""
     from concurrent.futures import ProcessPoolExecutor
     with ProcessPoolExecutor(max_workers=min(len(tasks), os.cpu_count() or 1)) as pool:
-        return list(pool.map(fit, tasks))
+        return list(pool.map(how, tasks))
 
 
 def table(title, rows):
@@ -207,15 +245,15 @@ def main(argv=None) -> int:
                         str(tmp / name)], check=True, stdout=subprocess.DEVNULL)
         recs.append(Record(name, tmp / name, cfg))
     t_import = time.perf_counter() - tic
-    base = cfg.spec
+    base = fitted_base(cfg.spec)
     thesis = config.load(THESIS_III).spec
     thesis = ModelSpec(thesis.effects, thesis.onset_threshold, thesis.max_step, base.segments)
     table("thesis model (iii), T1 drive rotating", [(r.name, r.ratings(r.predicted(thesis)))
                                                    for r in recs])
     table("typical model (config/nbdl_typical.yaml)",
-          [(r.name, r.ratings(r.predicted(base))) for r in recs])
+          [(r.name, r.ratings(r.predicted(cfg.spec))) for r in recs])
     tic_fit = time.perf_counter()
-    xs = fit_all([([r], base, START, 600) for r in recs])
+    xs = fit_all([(r, base) for r in recs], own_fit)
     t_fit = time.perf_counter() - tic_fit
     table("own fit (each volunteer alone)",
           [(r.name, r.ratings(r.predicted(spec_of(base, x)))) for r, x in zip(recs, xs)])
@@ -233,7 +271,7 @@ def main(argv=None) -> int:
     table("leave one out: the typical model of the other six", loso)
     table("reference: the mean response of the other six", mean_ref)
     if a.figure:
-        figure(recs, {"thesis model (iii)": thesis, "typical model": base}, a.figure)
+        figure(recs, {"thesis model (iii)": thesis, "typical model": cfg.spec}, a.figure)
     if a.write_typical:
         spec = spec_of(base, fit((recs, base, np.median(xs, axis=0), 200)))
         config.dump(cfg.with_spec(spec), a.write_typical,

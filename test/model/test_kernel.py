@@ -32,10 +32,12 @@ VALUES = {
     "active_muscle": {"t_delay": 0.02, "tau": 0.02, "K_m": 2e4, "C_m": 300.0},
     "seat_coupling": {"omega": 60.0, "zeta": 0.3},
     "helmet_mass": {"dm": 1.2, "dx": 0.03, "dz": 0.02},
-    # the hysteresis engages in the drive below (φ = θ1 + θ2 up to ≈ 0.2 rad); the contact,
-    # at its smallest angle, does not (engaged: test_flexion_effects)
+    # the hysteresis engages in the drive below (φ = θ1 + θ2 up to ≈ 0.2 rad), not at rest
+    # (φ ≈ 0.05 rad: there its loading/unloading switch at φ̇ = 0 would turn on the last
+    # bit of the initial state); the contact, at its smallest angle, does not engage
+    # (engaged: test_flexion_effects)
     "chin_chest": {"phi_c": 0.6, "K_c": 500.0, "C_c": 5.0},
-    "flexion_hysteresis": {"phi_h": 0.05, "K_h": 800.0, "r_u": 0.3},
+    "flexion_hysteresis": {"phi_h": 0.1, "K_h": 800.0, "r_u": 0.3},
 }
 
 
