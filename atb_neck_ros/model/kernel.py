@@ -22,11 +22,12 @@ import numpy as np
 
 from . import chain as chain_module
 from .chain import FREE0, FREE1, FREE2, accelerations, chain, output_row, pack_chain, solve
-from .effects import (active_muscle, chin_chest, flexion_hysteresis, head_pitch, helmet_mass,
-                      neck_pitch, seat_coupling, slip_hardening, slip_joint,
-                      slip_quadratic_damping)
+from .effects import (active_muscle, chin_chest, extensor_reflex, flexion_hysteresis,
+                      head_pitch, helmet_mass, neck_pitch, seat_coupling, slip_hardening,
+                      slip_joint, slip_quadratic_damping)
 from .effects.active_muscle import activation, law as muscle_law
 from .effects.chin_chest import law as chin_law
+from .effects.extensor_reflex import law as reflex_law
 from .effects.flexion_hysteresis import law as hysteresis_law
 from .effects.pitch_joint import atb_torque
 from .effects.seat_coupling import rate as seat_rate, rest as seat_rest, torso_z as seat_torso_z
@@ -40,10 +41,11 @@ from .segments import G
 # The library effects this kernel implements, by identity (a plugin reusing a name is not one)
 KNOWN = {m.EFFECT.name: m.EFFECT for m in (
     slip_joint, slip_hardening, slip_quadratic_damping, neck_pitch, head_pitch, active_muscle,
-    seat_coupling, helmet_mass, chin_chest, flexion_hysteresis)}
+    seat_coupling, helmet_mass, chin_chest, flexion_hysteresis, extensor_reflex)}
 # the modules whose functions are compiled in: their sources key the on-disk cache
 COMPILED_MODULES = (chain_module, slip_joint, slip_hardening, slip_quadratic_damping,
-                    active_muscle, seat_coupling, chin_chest, flexion_hysteresis)
+                    active_muscle, seat_coupling, chin_chest, flexion_hysteresis,
+                    extensor_reflex)
 
 # Layout of the flat parameter vector after the chain's block (chain.MN .. chain.FREE2)
 (K1, C1, K2, C2, MUSCLE, T_DELAY, TAU, K_M, C_M) = range(15, 24)   # slip laws, muscle
@@ -51,7 +53,8 @@ P1, P2 = 24, 33                 # pitch blocks at C7-T1, OC: S1..S5 V1..V3 θ0
 FILT, OMEGA, ZETA, THRESHOLD, H_MAX = 42, 43, 44, 45, 46   # P[H_MAX]: spec.max_step (s)
 CHIN, PHI_C, K_C, C_C = 47, 48, 49, 50    # chin_chest: 1.0 = present, its params in order
 HYST, PHI_H, K_H, R_U = 51, 52, 53, 54    # flexion_hysteresis, the same
-N_PARAMS = 55
+REFLEX, E_DELAY, E_TAU, K_E, C_E = 55, 56, 57, 58, 59     # extensor_reflex, the same
+N_PARAMS = 60
 N_STATE = 9                     # q0 q1 q2 q̇0 q̇1 q̇2 u u̇ β (locked coordinates stay at 0)
 N_OUT = 24                      # = len(OUTPUT_FIELDS)
 PITCH_KEYS = ("S1", "S2", "S3", "S4", "S5", "V1", "V2", "V3")
@@ -97,9 +100,11 @@ def pack(model) -> np.ndarray:
     if "seat_coupling" in eff:
         P[FILT], P[OMEGA], P[ZETA] = 1.0, eff["seat_coupling"]["omega"], \
             eff["seat_coupling"]["zeta"]
-    for flag, name in ((CHIN, "chin_chest"), (HYST, "flexion_hysteresis")):
+    for flag, name in ((CHIN, "chin_chest"), (HYST, "flexion_hysteresis"),
+                       (REFLEX, "extensor_reflex")):
         if name in eff:                             # a flag, then the law's parameters
-            P[flag:flag + 4] = [1.0, *(eff[name][q.name] for q in KNOWN[name].params)]
+            n = len(KNOWN[name].params)
+            P[flag:flag + 1 + n] = [1.0, *(eff[name][q.name] for q in KNOWN[name].params)]
     P[THRESHOLD], P[H_MAX] = model.spec.onset_threshold, model.spec.max_step
     return P
 
@@ -256,13 +261,16 @@ def slip_force(P, s, v, t, t_on):
     return Q
 
 
-def flexion_force(P, phi, phi_rate):
+def flexion_force(P, phi, phi_rate, t, t_on):
     """The laws on the total flexion φ = θ1 + θ2 (their modules' ``law``), registry order."""
     Q = 0.0
     if P[CHIN] > 0.0:
         Q += chin_law(phi, phi_rate, P[PHI_C], P[K_C], P[C_C])
     if P[HYST] > 0.0:
         Q += hysteresis_law(phi, phi_rate, P[PHI_H], P[K_H], P[R_U])
+    if P[REFLEX] > 0.0:
+        Q += reflex_law(phi, phi_rate, activation(t, t_on, P[E_DELAY], P[E_TAU]), P[K_E],
+                        P[C_E])
     return Q
 
 
@@ -272,8 +280,8 @@ def joint(P, q0, q1, q2, v0, v1, v2, t, t_on):
     Q0 = slip_force(P, q0, v0, t, t_on) if P[FREE0] > 0.0 else 0.0
     Q1 = pitch(P, P1, q1, v1) if P[FREE1] > 0.0 else 0.0
     Q2 = pitch(P, P2, q2, v2) if P[FREE2] > 0.0 else 0.0
-    if P[CHIN] > 0.0 or P[HYST] > 0.0:
-        Qf = flexion_force(P, q1 + q2, v1 + v2)
+    if P[CHIN] > 0.0 or P[HYST] > 0.0 or P[REFLEX] > 0.0:
+        Qf = flexion_force(P, q1 + q2, v1 + v2, t, t_on)
         Q1, Q2 = Q1 + Qf, Q2 + Qf
     return Q0, Q1, Q2
 
@@ -436,7 +444,7 @@ CHAIN_FUNCTIONS = ("chain", "frame_acceleration", "frame_forces", "solve", "acce
                    "output_row")
 _PY = {name: globals()[name] for name in (
     "atb_torque", "pitch", "pitch_theta0", "slip_law", "hardening_law", "damping_law",
-    "muscle_law", "activation", "chin_law", "hysteresis_law", "flexion_force", "seat_rate", "seat_rest", "seat_torso_z", "slip_force",
+    "muscle_law", "activation", "chin_law", "hysteresis_law", "reflex_law", "flexion_force", "seat_rate", "seat_rest", "seat_torso_z", "slip_force",
     "joint", "torso", "rate", "outputs", "static_residual", "equilibrium_kernel",
     "step_kernel", "simulate_kernel")}
 

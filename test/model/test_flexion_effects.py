@@ -1,8 +1,9 @@
-"""The library's frontal-flexion effects (effects/chin_chest.py, effects/flexion_hysteresis.py):
-their laws against closed forms (a static balance of the contact moment with the head's and
-neck's inertial moments, written here by hand; the energy one hysteresis cycle dissipates),
-the moment on φ = θ1 + θ2 entering both pitch coordinates, the compiled kernel equal to the
-Python path with both engaged, and an effect that exerts nothing changing no bit."""
+"""The library's frontal-flexion effects (effects/chin_chest.py, flexion_hysteresis.py,
+extensor_reflex.py): their laws against closed forms (a static balance of the contact moment
+with the head's and neck's inertial moments, written here by hand; the energy one hysteresis
+cycle dissipates; nothing from the reflex before its delay), the moment on φ = θ1 + θ2
+entering both pitch coordinates, the compiled kernel equal to the Python path with all
+engaged, and an effect that exerts nothing changing no bit."""
 
 import math
 
@@ -11,7 +12,7 @@ import pytest
 from scipy.optimize import fsolve
 
 from atb_neck_ros.model import ModelSpec, build, kernel, simulate
-from atb_neck_ros.model.effects import REGISTRY, chin_chest, flexion_hysteresis
+from atb_neck_ros.model.effects import REGISTRY, chin_chest, extensor_reflex, flexion_hysteresis
 from atb_neck_ros.model.equilibrium import static_equilibrium
 from atb_neck_ros.model.segments import G, L7
 from test.conftest import haversine_drive
@@ -96,7 +97,8 @@ def test_flexion_hysteresis_dissipates_its_closed_form_per_cycle(sign, r_u):
 
 
 FLEXION_VALUES = {"chin_chest": {"phi_c": 0.7, "K_c": 400.0, "C_c": 4.0},
-                  "flexion_hysteresis": {"phi_h": 0.4, "K_h": 300.0, "r_u": 0.3}}
+                  "flexion_hysteresis": {"phi_h": 0.4, "K_h": 300.0, "r_u": 0.3},
+                  "extensor_reflex": {"t_delay": 0.03, "tau": 0.01, "K_e": 20.0, "C_e": 1.0}}
 
 
 def _flexing(extra):
@@ -127,15 +129,39 @@ def test_an_effect_exerting_nothing_changes_no_bit(stepping):
     """K = C = 0: the same rows, bit for bit, as the model without the effects."""
     t, f = haversine_drive(seated_until=0.05, x_frac=-1.0, t_end=0.3)
     zero = {"chin_chest": dict(FLEXION_VALUES["chin_chest"], K_c=0.0, C_c=0.0),
-            "flexion_hysteresis": dict(FLEXION_VALUES["flexion_hysteresis"], K_h=0.0)}
+            "flexion_hysteresis": dict(FLEXION_VALUES["flexion_hysteresis"], K_h=0.0),
+            "extensor_reflex": dict(FLEXION_VALUES["extensor_reflex"], K_e=0.0, C_e=0.0)}
     want = simulate(_flexing({}), t, f, stepping=stepping).data
     got = simulate(_flexing(zero), t, f, stepping=stepping).data
     assert np.array_equal(got, want)
 
 
+@pytest.mark.parametrize("stepping", ["compiled", "python"])
+def test_the_reflex_acts_only_after_its_delay(stepping):
+    """Before t_on + t_delay the extensors are silent: the rows equal the model without them
+    bit for bit; after, the activation 1 − exp(−(t − t_on − t_delay)/τ) of active_muscle is
+    what the simulator reports for it, and the motion differs."""
+    t, f = haversine_drive(seated_until=0.05, x_frac=-1.0, t_end=0.3)
+    p = FLEXION_VALUES["extensor_reflex"]
+    with_it = simulate(_flexing({"extensor_reflex": p}), t, f, stepping=stepping)
+    without = simulate(_flexing({}), t, f, stepping=stepping)
+    t_on = with_it.t_on
+    assert t_on == without.t_on and 0.05 < t_on < 0.15
+    silent = t <= t_on + p["t_delay"]
+    assert np.array_equal(with_it.data[silent], without.data[silent])
+    late = t > t_on + p["t_delay"] + 0.02
+    assert np.abs(with_it.theta2[late] - without.theta2[late]).max() > 1e-3
+    # its law at full activation: a stiffness and a damping on φ, against the flexion
+    assert extensor_reflex.law(0.5, 2.0, 1.0, 20.0, 1.0) == pytest.approx(-12.0)
+    assert extensor_reflex.law(0.5, 2.0, 0.0, 20.0, 1.0) == 0.0
+
+
+FLEXION_EFFECTS = {"chin_chest", "flexion_hysteresis", "extensor_reflex"}
+
+
 def test_the_flexion_effects_are_ladder_candidates_once_both_pitch_joints_are_in():
     from atb_neck_ros.analysis.diagnosis import candidates_for
     slip = ModelSpec({"slip_joint": REGISTRY["slip_joint"].typical()})
-    assert not {"chin_chest", "flexion_hysteresis"} & set(candidates_for(slip))
+    assert not FLEXION_EFFECTS & set(candidates_for(slip))
     both = ModelSpec({**_pitches()})
-    assert {"chin_chest", "flexion_hysteresis"} <= set(candidates_for(both))
+    assert FLEXION_EFFECTS <= set(candidates_for(both))

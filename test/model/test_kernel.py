@@ -38,6 +38,7 @@ VALUES = {
     # (engaged: test_flexion_effects)
     "chin_chest": {"phi_c": 0.6, "K_c": 500.0, "C_c": 5.0},
     "flexion_hysteresis": {"phi_h": 0.1, "K_h": 800.0, "r_u": 0.3},
+    "extensor_reflex": {"t_delay": 0.02, "tau": 0.01, "K_e": 50.0, "C_e": 2.0},
 }
 
 
@@ -74,9 +75,9 @@ def kernel_state(model, x):
 
 
 def test_every_library_combination_is_covered():
-    # 144 without the two flexion effects; each joins the 36 combinations with both pitch
-    # joints, alone or together: 144 + 3·36
-    assert len(COMBOS) == 252
+    # 144 without the three flexion effects; any subset of them joins each of the 36
+    # combinations with both pitch joints: 144 + (2³ − 1)·36
+    assert len(COMBOS) == 396
     assert set(kernel.KNOWN) == set(REGISTRY)
 
 
