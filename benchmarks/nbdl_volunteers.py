@@ -11,7 +11,7 @@ must beat: the mean response of the other six.
 
 The fit: bounded least squares (scipy) of the slip joint, both pitch joints (S1, V1, the stop
 S2 beyond S5 and its unloading factor S4, the neutral angle θ0), the frontal-flexion effects
-(chin_chest, flexion_hysteresis), the neck length (a factor on the C7–T1 → OC and → neck CG
+(chin_chest, flexion_hysteresis, extensor_reflex), the neck length (a factor on the C7–T1 → OC and → neck CG
 vectors) and the head CG (= the head IMU point, which the records cannot tell apart), on the
 four record-frame curves each divided by its measured peak; a volunteer's own fit first
 without the flexion additions, then with all from there. The record-frame curves are what
@@ -56,25 +56,30 @@ FITTED = (("neck_pitch", "S1", 0, 500), ("neck_pitch", "V1", 0, 20), ("neck_pitc
           ("head_pitch", "S5", 0.05, 1.0), ("head_pitch", "theta0", -0.5, 0.5),
           ("slip_joint", "k1", 1e3, 1e5), ("slip_joint", "c1", 0, 3000),
           # what frontal flexion needs beyond them (library bounds): the stops' unloading
-          # factor S4 (held at GEBOD's 0.7 before), chin-chest contact, flexion hysteresis
+          # factor S4 (held at GEBOD's 0.7 before), chin-chest contact, flexion hysteresis,
+          # the extensors' reflex
           ("neck_pitch", "S4", 0, 1), ("head_pitch", "S4", 0, 1),
           ("chin_chest", "phi_c", 0.6, 1.6), ("chin_chest", "K_c", 0, 1e4),
           ("chin_chest", "C_c", 0, 100),
           ("flexion_hysteresis", "phi_h", 0.05, 1.5), ("flexion_hysteresis", "K_h", 0, 2e4),
           ("flexion_hysteresis", "r_u", 0, 1),
+          ("extensor_reflex", "t_delay", 0.01, 0.15), ("extensor_reflex", "tau", 0.005, 0.1),
+          ("extensor_reflex", "K_e", 0, 200), ("extensor_reflex", "C_e", 0, 10),
           ("segments", "neck_length", 0.7, 1.4), ("segments", "cg_x", -0.02, 0.06),
           ("segments", "cg_z", 0.0, 0.08))
 # the fit's first stage moves these only (the frontal-flexion additions held where they
 # exert nothing); the second stage moves all from there, so it never ends worse
-FIRST = np.array([i for i in range(len(FITTED)) if not 12 <= i < 20])
+FIRST = np.array([i for i in range(len(FITTED)) if not 12 <= i < 24])
 # where each volunteer's own fit starts (not the shipped typical model, so that re-deriving it
 # does not start from itself): L7's geometry, GEBOD's stops (S2, S5, S4 = 0.7) and damping V1
 # with a soft spring S1 = 20 N·m/rad, the thesis's slip joint (k1 8756.34 N/m, c1 262.690
-# N·s/m); contact and hysteresis absent (K_c = C_c = K_h = 0) at angles the heads reach
-# (1.0 and 0.6 rad of flexion from T1), so that their gradients are not zero there
+# N·s/m); contact, hysteresis and reflex absent (K_c = C_c = K_h = K_e = C_e = 0) at angles
+# the heads reach (1.3 and 0.8 rad of flexion from T1) and a reflex delay inside the pulse
+# (60 ms, τ 20 ms), so that their gradients are not zero there. The fit is not convex: from
+# 1.0 and 0.6 rad the own fits' medians came out up to 0.02 lower on head z and rotation
 START = np.array([20.0, 0.647362, 1854.54, 0.436332, 0.0, 20.0, 0.647362, 1854.54, 0.436332,
-                  0.0, 8756.34, 262.690, 0.7, 0.7, 1.0, 0.0, 0.0, 0.6, 0.0, 0.5,
-                  1.0, *L7.oc_to_head_cg])
+                  0.0, 8756.34, 262.690, 0.7, 0.7, 1.3, 0.0, 0.0, 0.8, 0.0, 0.5,
+                  0.06, 0.02, 0.0, 0.0, 1.0, *L7.oc_to_head_cg])
 
 
 class Record:

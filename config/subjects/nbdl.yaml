@@ -6,10 +6,10 @@
 subjects:
   - id: V1635
     segments: &volunteer {head_mass: 4.5, head_inertia: 0.022,
-                          c7t1_to_oc: [0.04792284, 0.1122687],
-                          c7t1_to_neck_cg: [0.02073067, 0.0438844],
-                          oc_to_head_cg: [0.01735676, 0.04264095],
-                          oc_to_head_imu: [0.01735676, 0.04264095]}
+                          c7t1_to_oc: [0.054091, 0.1267188],
+                          c7t1_to_neck_cg: [0.02339892, 0.04953277],
+                          oc_to_head_cg: [0.01670007, 0.03712175],
+                          oc_to_head_imu: [0.01670007, 0.03712175]}
   - {id: V1636, segments: *volunteer}
   - {id: V1637, segments: *volunteer}
   - {id: V1638, segments: *volunteer}
