@@ -11,10 +11,10 @@ must beat: the mean response of the other six.
 
 The fit: bounded least squares (scipy) of the slip joint, both pitch joints (S1, V1, the stop
 S2 beyond S5 and its unloading factor S4, the neutral angle θ0), the frontal-flexion effects
-(chin_chest, flexion_hysteresis, extensor_reflex), the neck length (a factor on the C7–T1 → OC and → neck CG
-vectors) and the head CG (= the head IMU point, which the records cannot tell apart), on the
-four record-frame curves each divided by its measured peak; a volunteer's own fit first
-without the flexion additions, then with all from there. The record-frame curves are what
+(chin_chest, flexion_hysteresis, extensor_reflex), the neck length (a factor on the C7–T1 →
+OC and → neck CG vectors) and the head CG (= the head IMU point, which the records cannot
+tell apart), on the four record-frame curves each divided by its measured peak; a
+volunteer's own fit first without the flexion additions, then with all from there. The record-frame curves are what
 these records measure; the package's own fit (atb-neck fit) whitens sensor-frame channels by a
 noise floor that a model this far from the data never reaches.
 """

@@ -444,7 +444,8 @@ CHAIN_FUNCTIONS = ("chain", "frame_acceleration", "frame_forces", "solve", "acce
                    "output_row")
 _PY = {name: globals()[name] for name in (
     "atb_torque", "pitch", "pitch_theta0", "slip_law", "hardening_law", "damping_law",
-    "muscle_law", "activation", "chin_law", "hysteresis_law", "reflex_law", "flexion_force", "seat_rate", "seat_rest", "seat_torso_z", "slip_force",
+    "muscle_law", "activation", "chin_law", "hysteresis_law", "reflex_law", "flexion_force",
+    "seat_rate", "seat_rest", "seat_torso_z", "slip_force",
     "joint", "torso", "rate", "outputs", "static_residual", "equilibrium_kernel",
     "step_kernel", "simulate_kernel")}
 

@@ -56,7 +56,7 @@ class Model:
     spec: ModelSpec
     segments: Segments
     free: tuple
-    terms: tuple                  # per s, θ1, θ2, φ = θ1+θ2: tuple of term(x, x_rate, t, t_on)
+    terms: tuple                  # per s, θ1, θ2, φ = θ1+θ2: (term(x, x_rate, t, t_on), …)
     drive_filter: Optional[DriveFilter]
     measurements: tuple = ()      # sensor-side effects (docs/design.md §8.2), applied after the body
 

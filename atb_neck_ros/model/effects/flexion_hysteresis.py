@@ -13,8 +13,8 @@ scaled down). A loading–unloading cycle 0 → A → 0 (A > φ_h) dissipates
 (1 − r_u)·K_h·(A − φ_h)³/3 (J): the head returns from full flexion slowly, as volunteers do,
 instead of springing back. Applied as a couple between head and torso (``effects.base.FLEXION``).
 
-Bounds unverified: φ_h 0.05–1.5 rad as the ATB's S5; K_h 0–2e4 N·m/rad² as S2; r_u 0–1 as S4
-(GEBOD's S4 = 0.7, thesis Table 5.2).
+Bounds unverified: φ_h 0.05–1.5 rad as the ATB's S5; K_h 0–2e4 N·m/rad² as S2; r_u 0–1 as
+S4 (GEBOD's S4 = 0.7, thesis Table 5.2).
 """
 
 from .base import FLEXION, Effect, Param
