@@ -136,6 +136,16 @@ def marginal(y, s2, x=None, level: float = LEVEL) -> Marginal:
 
 
 # -- the correlation: GTS EM --------------------------------------------------------------
+def _solve(S, B):
+    """S⁻¹ B per subject; the pseudo-inverse where Ω + C_i is singular (no spread and no
+    estimation error in some direction: a parameter on its bound in every subject's fit,
+    whose covariance row is then 0)."""
+    try:
+        return np.linalg.solve(S, B)
+    except np.linalg.LinAlgError:
+        return np.linalg.pinv(S) @ B
+
+
 def gts_em(Y, C, iters: int = 500, tol: float = 1e-10) -> tuple:
     """Global two-stage EM (Steimer et al. 1984; Davidian & Giltinan 1995 §5.3.2) for
     y_i ~ N(μ, Ω + C_i): (μ, Ω). Written without Ω⁻¹ so that a singular Ω (no spread in some
@@ -147,7 +157,7 @@ def gts_em(Y, C, iters: int = 500, tol: float = 1e-10) -> tuple:
     omega = 0.5 * (omega + omega.T) + 1e-12 * np.eye(k)
     for _ in range(iters):
         S = omega[None] + C                                 # N×k×k
-        G = np.linalg.solve(S, np.broadcast_to(omega, S.shape))   # (Ω + C_i)⁻¹ Ω
+        G = _solve(S, np.broadcast_to(omega, S.shape))      # (Ω + C_i)⁻¹ Ω
         m = mu + np.einsum("nij,nj->ni", np.transpose(G, (0, 2, 1)), Y - mu)
         V = omega[None] - np.einsum("ij,njk->nik", omega, G)   # Ω − Ω (Ω + C_i)⁻¹ Ω
         mu_new = m.mean(axis=0)
@@ -284,15 +294,22 @@ def combine(estimates) -> tuple:
     estimation error of the subject, not spread of the population; Birge 1932, Phys Rev
     40:207). Returns (y, C, birge_ratio)."""
     ys = [np.asarray(y, float) for y, _ in estimates]
-    Ps = [np.linalg.pinv(np.asarray(c, float)) for _, c in estimates]
+    if len(ys) == 1:           # one record: its estimate (a pseudo-inverse round trip of an
+        return ys[0], np.asarray(estimates[0][1], float), 1.0   # ill-conditioned C zeroed y)
+    # on the records' own scale (D the typical σ): a parameter at a bound has a σ 10¹⁵ times
+    # the others', which a pseudo-inverse's cut-off would otherwise take for a null direction
+    d = np.sqrt(np.mean([np.diag(np.asarray(c, float)) for _, c in estimates], axis=0))
+    d = np.where(d > 0, d, 1.0)
+    Ps = [np.linalg.pinv(np.asarray(c, float) / np.outer(d, d)) for _, c in estimates]
     P = sum(Ps)
-    C = np.linalg.pinv(P)
-    y = C @ sum(p @ yi for p, yi in zip(Ps, ys))
+    Cs = np.linalg.pinv(P)
+    y = d * (Cs @ sum(p @ (yi / d) for p, yi in zip(Ps, ys)))
+    C = Cs * np.outer(d, d)
     k = len(y)
     dof = k * (len(ys) - 1)
     ratio = 1.0
     if dof > 0:
-        chi2 = sum(float((yi - y) @ p @ (yi - y)) for p, yi in zip(Ps, ys))
+        chi2 = sum(float((yi - y) / d @ p @ ((yi - y) / d)) for p, yi in zip(Ps, ys))
         ratio = max(1.0, chi2 / dof)
     return y, C * ratio, ratio
 

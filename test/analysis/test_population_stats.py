@@ -136,3 +136,18 @@ def test_combine_records_inflates_for_disagreement():
 def test_fit_population_with_too_few_subjects_refuses():
     with pytest.raises(ValueError):
         pop.fit_population(np.zeros((1, 3)), np.zeros((1, 3, 3)) + np.eye(3), NAMES)
+
+
+def test_combine_keeps_a_record_with_a_parameter_at_its_bound():
+    """A fit with one parameter on its zero bound: σ of its ln 10¹² times the others'. One
+    record is its own estimate (a pseudo-inverse round trip returned y = 0: the subject's
+    stiffness became 1 N/m), and two such records give the precision-weighted mean of each
+    parameter (diagonal C: per parameter, Σ y/σ² / Σ 1/σ²)."""
+    from atb_neck_ros.analysis.population import combine
+    y1, c1 = np.array([3.4, 9.6, -34.5]), np.diag([1e-3, 1e-4, 1e24])
+    y, C, ratio = combine([(y1, c1)])
+    assert np.array_equal(y, y1) and np.array_equal(C, c1) and ratio == 1.0
+    y2, c2 = np.array([3.6, 9.7, -30.0]), np.diag([4e-3, 1e-4, 1e20])
+    y, C, _ = combine([(y1, c1), (y2, c2)])
+    w1, w2 = 1 / np.diag(c1), 1 / np.diag(c2)
+    assert np.allclose(y[:2], ((y1 * w1 + y2 * w2) / (w1 + w2))[:2], rtol=1e-9)
