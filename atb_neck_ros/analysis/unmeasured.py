@@ -28,8 +28,17 @@ HEAD = HEAD_IMU
 HEAD_FIELDS = {"linear_acceleration.x": ("head_fx",), "linear_acceleration.z": ("head_fz",),
                "angular_velocity.y": ("head_rate",)}
 # what the pitch joints show in: with neither scored, a pitch effect cannot be judged
-PITCH_EFFECTS = ("neck_pitch", "head_pitch")
+PITCH_JOINTS = ("neck_pitch", "head_pitch")
 PITCH_CHANNELS = ("head_fx", "head_rate")
+
+
+def pitch_effects() -> tuple:
+    """The pitch joints and every registered effect that acts through them (``requires`` one:
+    the frontal-flexion effects, a plugin's alike): what a record without the fore-aft drive,
+    or without head x and pitch rate, cannot judge."""
+    from ..model.effects import REGISTRY
+    return PITCH_JOINTS + tuple(n for n, e in REGISTRY.items()
+                                if n not in PITCH_JOINTS and set(e.requires) & set(PITCH_JOINTS))
 
 
 @dataclass(frozen=True)
@@ -85,7 +94,7 @@ def gaps(bag, drive_topic: str) -> list:
     miss = marked(bag)
     out = []
     if f"{drive_topic} linear_acceleration.x" in miss:
-        out.append(Gap(f"{drive_topic} linear_acceleration.x", PITCH_CHANNELS, PITCH_EFFECTS,
+        out.append(Gap(f"{drive_topic} linear_acceleration.x", PITCH_CHANNELS, pitch_effects(),
                        f"the model's fore-aft drive was not measured: head x and head pitch "
                        f"rate are predicted from a {words(drive_topic + ' linear_acceleration.x')} "
                        f"of 0, and the pitch joints (neck_pitch, head_pitch), which the fore-aft "
@@ -96,7 +105,7 @@ def gaps(bag, drive_topic: str) -> list:
             out.append(Gap(axis, chans, (), f"{words(axis)} was not measured: not scored"))
     lost = {c for g in out for c in g.channels}
     if all(c in lost for c in PITCH_CHANNELS) and not any(g.effects for g in out):
-        out.append(Gap("head x and head pitch rate", (), PITCH_EFFECTS,
+        out.append(Gap("head x and head pitch rate", (), pitch_effects(),
                        "neither head x nor head pitch rate was measured: the pitch joints "
                        "(neck_pitch, head_pitch) show in nothing else, so they cannot be judged"))
     return out

@@ -41,7 +41,7 @@ def test_a_complete_record_has_no_gaps():
 def test_missing_drive_x_hides_the_pitch_joints():
     g = gaps(_bag({MARK: json.dumps(["/seat/imu linear_acceleration.x"])}), "/seat/imu")
     assert not_scored(g) == {"head_fx", "head_rate"}
-    assert not_judged(g) == {"neck_pitch", "head_pitch"}
+    assert not_judged(g) == {"neck_pitch", "head_pitch", "chin_chest", "flexion_hysteresis", "extensor_reflex"}  # the joints and what acts through them
     # the same axis of a topic that is not the drive hides nothing
     assert gaps(_bag({MARK: json.dumps(["/seat/imu linear_acceleration.x"])}),
                 "/chest/imu") == []
@@ -53,7 +53,7 @@ def test_head_axes_are_not_scored_and_both_pitch_channels_gone_hide_the_joints()
     both = gaps(_bag({MARK: json.dumps(["/head/imu linear_acceleration.x"])}, gyro=False),
                 "/seat/imu")
     assert not_scored(both) == {"head_fx", "head_rate"}
-    assert not_judged(both) == {"neck_pitch", "head_pitch"}
+    assert not_judged(both) == {"neck_pitch", "head_pitch", "chin_chest", "flexion_hysteresis", "extensor_reflex"}
 
 
 def test_a_gyro_of_exact_zeros_is_unmeasured_an_accelerometer_only_when_marked():

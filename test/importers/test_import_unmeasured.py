@@ -123,11 +123,11 @@ def test_a_missing_seat_x_is_named_not_fitted(records):
     # without it: the axis is named, the pitch joints are not judged, nothing is blamed on
     # "outside the library", and the channels the axis drives are not scored
     v = nox["verdict"]
-    assert v["missing_effect"] not in ("neck_pitch", "head_pitch")
+    assert v["missing_effect"] not in {"neck_pitch", "head_pitch", "chin_chest", "flexion_hysteresis", "extensor_reflex"}
     assert "seat x" in v["reason"] and "outside the library" not in v["reason"]
     assert [u["axis"] for u in v["unmeasured"]] == ["/seat/imu linear_acceleration.x"]
-    assert set(v["unmeasured"][0]["effects_not_judged"]) == {"neck_pitch", "head_pitch"}
-    assert not {c["effect"] for c in nox["candidates"]} & {"neck_pitch", "head_pitch"}
+    assert set(v["unmeasured"][0]["effects_not_judged"]) == {"neck_pitch", "head_pitch", "chin_chest", "flexion_hysteresis", "extensor_reflex"}
+    assert not {c["effect"] for c in nox["candidates"]} & {"neck_pitch", "head_pitch", "chin_chest", "flexion_hysteresis", "extensor_reflex"}
     assert set(nox["baseline"]["rms"]) == {"head_fz"}
     assert set(full["baseline"]["rms"]) == {"head_fz", "head_fx", "head_rate"}
     # the text verdict as docs/cli.md quotes it
