@@ -72,3 +72,25 @@ def test_the_record_frame_figures_texts_do_not_overlap():
         assert len(fig.axes) == len(record_frame.CHANNELS)
     finally:
         plt.close(fig)
+
+
+def test_the_record_frame_figure_names_the_corridor_in_its_legend():
+    """With a group's corridors every band drawn is in the legend: the corridor and its
+    characteristic average beside the two curves."""
+    import numpy as np
+    import matplotlib.pyplot as plt
+    from atb_neck_ros.analysis import record_frame
+    from atb_neck_ros.analysis.corridors import Corridor
+    from atb_neck_ros.analysis.report_record_frame import record_frame_figure
+    t = np.arange(0.05, 0.25, 1e-3)
+    curve = {k: np.sin(20 * t) for k in record_frame.CHANNELS}
+    avg = np.c_[t, np.sin(20 * t)]
+    band = {k: Corridor(k, u, avg, avg - [0, 0.2], avg + [0, 0.2], 1.0, 7)
+            for k, u in record_frame.CHANNELS.items()}
+    fig = record_frame_figure(t, curve, curve, band)
+    try:
+        labels = [t_.get_text() for t_ in fig.axes[0].get_legend().get_texts()]
+        assert labels == ["corridor of 7 (ARCGen, ±1 SD)", "their characteristic average",
+                          "measured", "model"]
+    finally:
+        plt.close(fig)
