@@ -29,7 +29,7 @@ from .effects.active_muscle import activation, law as muscle_law
 from .effects.chin_chest import law as chin_law
 from .effects.extensor_reflex import law as reflex_law
 from .effects.flexion_hysteresis import law as hysteresis_law
-from .effects.pitch_joint import atb_torque
+from .effects.pitch_joint import atb_torque, stop_torque
 from .effects.seat_coupling import rate as seat_rate, rest as seat_rest, torso_z as seat_torso_z
 from .effects.slip_hardening import law as hardening_law
 from .effects.slip_joint import law as slip_law
@@ -443,9 +443,9 @@ def equilibrium_kernel(P, fx, fz, t, tol, q):
 CHAIN_FUNCTIONS = ("chain", "frame_acceleration", "frame_forces", "solve", "accelerations",
                    "output_row")
 _PY = {name: globals()[name] for name in (
-    "atb_torque", "pitch", "pitch_theta0", "slip_law", "hardening_law", "damping_law",
-    "muscle_law", "activation", "chin_law", "hysteresis_law", "reflex_law", "flexion_force",
-    "seat_rate", "seat_rest", "seat_torso_z", "slip_force",
+    "stop_torque", "atb_torque", "pitch", "pitch_theta0", "slip_law", "hardening_law",
+    "damping_law", "muscle_law", "activation", "chin_law", "hysteresis_law", "reflex_law",
+    "flexion_force", "seat_rate", "seat_rest", "seat_torso_z", "slip_force",
     "joint", "torso", "rate", "outputs", "static_residual", "equilibrium_kernel",
     "step_kernel", "simulate_kernel")}
 

@@ -18,17 +18,14 @@ S4 (GEBOD's S4 = 0.7, thesis Table 5.2).
 """
 
 from .base import FLEXION, Effect, Param
+from .pitch_joint import stop_torque
 
 
 def law(phi, phi_rate, phi_h, K_h, r_u):
-    """Moment (N·m, + flexion) at total flexion φ (rad) and rate φ̇ (rad/s): the one
-    definition (the kernel compiles it)."""
-    e = abs(phi) - phi_h
-    if e <= 0.0:
-        return 0.0
-    m = K_h * e * e
-    if phi * phi_rate < 0.0:
-        m *= r_u
+    """Moment (N·m, + flexion) at total flexion φ (rad) and rate φ̇ (rad/s): the ATB stop
+    (``pitch_joint.stop_torque``, S2 = K_h, S3 = 0, S4 = r_u, S5 = φ_h) on θ1 + θ2 (the
+    kernel compiles it)."""
+    m = stop_torque(abs(phi), phi * phi_rate < 0.0, K_h, 0.0, r_u, phi_h)
     return -m if phi > 0.0 else m
 
 

@@ -14,6 +14,19 @@ must reproduce it).
 from .base import Effect, Param
 
 
+def stop_torque(a, unloading, S2, S3, S4, S5):
+    """The ATB stop's magnitude (N·m) at a deflection of magnitude ``a`` (rad), eq 4-3:
+    0 within S5, else (S2·e² + S3·e³), times S4 while ``unloading`` (e = a − S5). The one
+    definition: the joints' law and ``flexion_hysteresis`` (the same stop on θ1 + θ2)."""
+    if a <= S5:
+        return 0.0
+    e = a - S5
+    stop = S2 * e * e + S3 * e * e * e
+    if unloading:
+        stop *= S4
+    return stop
+
+
 def atb_torque(theta, omega, S1, S2, S3, S4, S5, V1, V2, V3, theta0=0.0):
     """ATB joint torque (N·m) for angle θ (rad) and rate ω (rad/s), eqs 4-1..4-4, with the
     spring and stops measured from the neutral angle θ0 (rad)."""
@@ -21,11 +34,7 @@ def atb_torque(theta, omega, S1, S2, S3, S4, S5, V1, V2, V3, theta0=0.0):
     a = abs(theta)
     spring = S1 * a
     if a > S5:
-        e = a - S5
-        stop = S2 * e * e + S3 * e * e * e
-        if theta * omega < 0.0:
-            stop *= S4
-        spring += stop
+        spring += stop_torque(a, theta * omega < 0.0, S2, S3, S4, S5)
     if theta < 0.0:
         spring = -spring
     elif theta == 0.0:
