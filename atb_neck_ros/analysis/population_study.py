@@ -124,7 +124,7 @@ def _units(cfg, keys) -> dict:
 
 def population_doc(P: pop.Population, ids, Y, C, keys, units, covs) -> dict:
     """The population.json parameters / correlation / subjects sections."""
-    logs = P.logs or (True,) * len(keys)
+    logs = P.logs
     params = {key: _parameter_doc(P, key, units[key], ln)
               for key, ln in zip(keys, logs)}
     corr = {a: {b: {"r": _num(P.correlation[i, j]),

@@ -181,8 +181,8 @@ def replay(bag_path, cfg_path, out, rate=1.0, domain_id=None, log=print,
         problems += waited
         if not problems:
             # stopped by us: every message recorded, only acknowledgements outstanding
-            codes["player"] = 0 if stopped else children.pop("play").returncode
-            children.pop("play", None)
+            play = children.pop("play")
+            codes["player"] = 0 if stopped else play.returncode
             problems += _drain(out, expected, children, logs, log)
     finally:
         for name in ("play", "record", "node"):       # the player, then the recorder, last the node
@@ -222,8 +222,8 @@ def _await_player(children, out, expected, logs, play_s, log, progress) -> tuple
         else:
             log(f"replay: {el:5.1f} s elapsed (bag {play_s:.1f} s + start-up)")
         got = _recorded(out)
-        if _progress(got, expected) != last:
-            last, last_change = _progress(got, expected), now
+        if (seen := _progress(got, expected)) != last:
+            last, last_change = seen, now
         if all(got.get(t, 0) >= n for t, n in expected.items()):
             if children["play"].poll() is None:     # still waiting for acknowledgements
                 stop(children["play"])
@@ -248,8 +248,8 @@ def _drain(out, expected, children, logs, log):
             log(f"replay: recording complete after {time.monotonic() - t0:.1f} s of draining")
             return []
         now = time.monotonic()
-        if _progress(got, expected) != last:
-            last, last_change = _progress(got, expected), now
+        if (seen := _progress(got, expected)) != last:
+            last, last_change = seen, now
         why = _check_alive(children, logs)
         if why:
             return [why]
