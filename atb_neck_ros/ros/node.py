@@ -104,6 +104,11 @@ class HeadNeckNode(Node):
         self.create_timer(0.2, self._match_drive_qos)
         self.sub_meas = self.create_subscription(Imu, self.cfg.measured_topic.lstrip("/"),
                                                  self._on_measured_cdr, DRIVE_QOS, raw=True)
+        # every reader before the first output: a graph that shows predicted/head/imu shows a
+        # node that listens (the test harness's readiness)
+        self.sub_pos = [self.create_subscription(
+            PointStamped, topic.lstrip("/"), self._position_cb(part), POSITION_QOS, raw=True)
+            for part, topic in figure.MEASURED_TOPICS.items()]
         self.pub_imu = self.create_publisher(Imu, "predicted/head/imu", OUT_QOS)
         self.pub_joint = self.create_publisher(JointState, "predicted/neck/joint_states", OUT_QOS)
         self.pub_load = self.create_publisher(WrenchStamped, "predicted/neck/load", OUT_QOS)
@@ -115,9 +120,6 @@ class HeadNeckNode(Node):
         # the moving figure (model/figure.py), markers.rate figures a second; the measured
         # targets are read when a figure is due (_body), not in the data path's wait
         self.pub_body = self.create_publisher(MarkerArray, BODY_TOPIC.lstrip("/"), OUT_QOS)
-        self.sub_pos = [self.create_subscription(
-            PointStamped, topic.lstrip("/"), self._position_cb(part), POSITION_QOS, raw=True)
-            for part, topic in figure.MEASURED_TOPICS.items()]
         self.out = conv.OutputCDR()
         self.received = self.rejected = self.dropped = self.resets = 0
         self.rejected_by, self.resets_backwards = {}, 0     # exact counts per reason

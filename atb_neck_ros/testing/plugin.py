@@ -23,9 +23,11 @@ from pathlib import Path
 
 import pytest
 
+from .. import topics
 from .harness import Collector, Domain, Procs, pick_domain
 
 NODE_READY_TOPIC = "/predicted/head/imu"
+NODE_READERS = (topics.HEAD_POSITION, topics.CHEST_POSITION)   # figure.MEASURED_TOPICS
 
 
 @pytest.fixture(scope="session")
@@ -82,8 +84,12 @@ def head_neck_node(ros_node, ros_procs, tmp_path):
         p.log = log
         started.append(p)
         probe = Collector(ros_node, {})
-        up = probe.spin_until(lambda: p.poll() is not None or
-                              ros_node.count_publishers(NODE_READY_TOPIC) > 0, ready_timeout)
+        alive = sum(q.poll() is None for q in started)
+        # ready = its output on the graph and its position readers too: discovery reports a
+        # node's endpoints in no set order, and play_bag plays only topics someone reads
+        up = probe.spin_until(lambda: p.poll() is not None or (
+            ros_node.count_publishers(NODE_READY_TOPIC) >= alive and
+            all(ros_node.count_subscribers(t) >= alive for t in NODE_READERS)), ready_timeout)
         if p.poll() is not None or not up:
             pytest.fail(f"head_neck_node did not come up (exit code {p.poll()}): "
                         f"{log.read_text().strip()[-500:]}", pytrace=False)

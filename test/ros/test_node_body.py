@@ -27,7 +27,9 @@ def _play(head_neck_node, play_bag, collect_topics, *ros_args):
     played into it; the collector of its head IMU and figure topics, drive samples played."""
     col = collect_topics({"/predicted/head/imu": Imu, "/predicted/body": MarkerArray})
     head_neck_node(CFG, *ros_args)
-    n = play_bag(BAG)["/seat/imu"]
+    played = play_bag(BAG)          # the topics the node reads, seen on the graph when it is up
+    assert {"/seat/imu", "/head/position", "/chest/position"} <= set(played), played
+    n = played["/seat/imu"]
     col.wait_for("/predicted/head/imu", n, 60)
     col.spin_until(lambda: False, 0.5)          # the last figure's messages in flight
     return col, n
