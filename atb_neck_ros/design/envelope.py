@@ -311,7 +311,7 @@ def run_case(spec: ModelSpec, case: Case, drive: Drive, tol_name: str) -> dict:
 
 
 # -- limits --------------------------------------------------------------------------------
-def _limit_of(rows: list, safety: float, key: str, criteria) -> dict:
+def limit_of(rows: list, safety: float, key: str, criteria) -> dict:
     """Largest added mass of one (drive, posture, dx, dz) line, rows sorted by dm."""
     allowed = 1.0 / safety
     util = np.array([[r[key.format(c)] for c in criteria] for r in rows])
@@ -347,7 +347,7 @@ def limits(rows: list, safety: float = 1.0, key: str = "u_{}", criteria=CRITERIA
     for (drive, posture, dx, dz), g in groups.items():
         g = sorted(g, key=lambda r: r["dm_kg"])
         out.append({"drive": drive, "posture_deg": posture, "dx_m": dx, "dz_m": dz,
-                    **_limit_of(g, safety, key, criteria)})
+                    **limit_of(g, safety, key, criteria)})
     return out
 
 

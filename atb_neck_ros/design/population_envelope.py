@@ -11,7 +11,7 @@ case of the envelope's grid (added mass × CG) is run on subjects *drawn from th
   geometric means, covariate slopes, between-subject SDs and correlation; a draw outside the
   physiological bounds is redrawn (not a plausible subject);
 * each subject's own limit along the mass grid (the envelope's rule: the largest added mass
-  with every margin ≥ 0, interpolated to the limiting criterion; ``envelope._limit_of``);
+  with every margin ≥ 0, interpolated to the limiting criterion; ``envelope.limit_of``);
 * the population limit at fraction p: the (1 − p) quantile of the subjects' limits — the
   added mass at which a fraction p of the population keeps every margin.
 
@@ -156,7 +156,7 @@ def subject_limits(rows: list, criteria=env.CRITERIA) -> dict:
     for r in rows:
         groups.setdefault((r["drive"], r["posture_deg"], r["dx_m"], r["dz_m"]), {}) \
             .setdefault(r["subject"], []).append(r)
-    return {line: [env._limit_of(sorted(g, key=lambda r: r["dm_kg"]), 1.0, "u_{}", criteria)
+    return {line: [env.limit_of(sorted(g, key=lambda r: r["dm_kg"]), 1.0, "u_{}", criteria)
                    for _, g in sorted(by_s.items())]
             for line, by_s in groups.items()}
 
