@@ -31,7 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from reference import reference_seconds  # noqa: E402
 
 from atb_neck_ros import config  # noqa: E402
-from atb_neck_ros.analysis import batch  # noqa: E402
+from atb_neck_ros.analysis.cohort import batch  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / "bags" / "l7_drop_10g"

@@ -28,9 +28,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from reference import reference_seconds  # noqa: E402
 
 from atb_neck_ros import config  # noqa: E402
-from atb_neck_ros.analysis.diagnosis import diagnose  # noqa: E402
-from atb_neck_ros.analysis.ladder import ladder  # noqa: E402
-from atb_neck_ros.analysis.runs import run  # noqa: E402
+from atb_neck_ros.analysis.identification.diagnosis import diagnose  # noqa: E402
+from atb_neck_ros.analysis.identification.ladder import ladder  # noqa: E402
+from atb_neck_ros.analysis.evaluation.runs import run  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 BAG = ROOT / "bags" / "l7_drop_10g"

@@ -4,7 +4,7 @@ volunteer, the typical volunteer, and leave-one-subject-out, timed as a user wai
     .venv/bin/python benchmarks/nbdl_volunteers.py [--write-typical config/nbdl_typical.yaml]
 
 Prints, per volunteer and as medians, ISO/TS 18571 ratings (50–250 ms of the record) on the
-four channels the records measure (analysis/record_frame.py): the thesis's model (iii) driven
+four channels the records measure (analysis/evaluation/record_frame.py): the thesis's model (iii) driven
 by the rotating T1, the shipped typical model, each volunteer's own fit, and the typical model
 of the other six (one parameter set fitted to the six together) against the reference a model
 must beat: the mean response of the other six.
@@ -37,8 +37,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from atb_neck_ros import config  # noqa: E402
-from atb_neck_ros.analysis import record_frame  # noqa: E402
-from atb_neck_ros.analysis.iso18571 import iso18571  # noqa: E402
+from atb_neck_ros.analysis.evaluation import record_frame  # noqa: E402
+from atb_neck_ros.analysis.evaluation.iso18571 import iso18571  # noqa: E402
 from atb_neck_ros.bagio import read_bag  # noqa: E402
 from atb_neck_ros.model import ModelSpec, build, simulate  # noqa: E402
 from atb_neck_ros.model.effects import REGISTRY  # noqa: E402
@@ -198,11 +198,11 @@ LABELS = {"head_ax_sled": "head x acceleration, sled axes [G]",
 
 
 def corridors_of(recs) -> dict | None:
-    """The seven's ARCGen corridors per channel (analysis/corridors.py), or None (with a note)
+    """The seven's ARCGen corridors per channel (analysis/cohort/corridors.py), or None (with a note)
     when the optional arcgen-python is not installed."""
     from concurrent.futures import ProcessPoolExecutor
 
-    from atb_neck_ros.analysis import corridors
+    from atb_neck_ros.analysis.cohort import corridors
     from atb_neck_ros.errors import UserError
     try:
         with ProcessPoolExecutor(min(4, os.cpu_count() or 1)) as pool:   # one channel each

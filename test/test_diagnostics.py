@@ -5,7 +5,7 @@ key names the readers of a status share."""
 import pytest
 
 from atb_neck_ros import diagnostics as d
-from atb_neck_ros.analysis.running_error import RunningError, noise_values
+from atb_neck_ros.analysis.evaluation.running_error import RunningError, noise_values
 from atb_neck_ros.injury import tolerance_set
 
 TOL = tolerance_set("fmvss208_h3_50m")

@@ -97,23 +97,26 @@ def _private_uses(mods):
     module, a private name of another."""
     out = []
     imports = _imports(mods)
-    for mod, (path, _) in mods.items():
-        aliases = {}
+    for mod, (path, is_pkg) in mods.items():
         tree = ast.parse(path.read_text(), str(path))
+        submodules = {}          # the name a module of the package is bound to here -> module
         for node in ast.walk(tree):
-            if isinstance(node, (ast.Import, ast.ImportFrom)):
+            if isinstance(node, ast.ImportFrom):
+                target = _absolute(mod, is_pkg, node)
                 for a in node.names:
-                    bound = a.asname or a.name.split(".")[0]
-                    aliases[bound] = a.name
+                    if f"{target}.{a.name}" in mods:
+                        submodules[a.asname or a.name] = f"{target}.{a.name}"
+            elif isinstance(node, ast.Import):
+                submodules.update({a.asname: a.name for a in node.names
+                                   if a.asname and a.name in mods})
         for target, name, line in imports[mod]:
             if name and name.startswith("_") and not name.startswith("__"):
                 out.append((mod, target, name, line))
-        submodules = {t.rsplit(".", 1)[-1]: t for t, n, _ in imports[mod] if n is None}
         for node in ast.walk(tree):
             if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) \
                     and node.attr.startswith("_") and not node.attr.startswith("__"):
                 target = submodules.get(node.value.id)
-                if target and target != mod and aliases.get(node.value.id):
+                if target and target != mod:
                     out.append((mod, target, node.attr, node.lineno))
     return out
 
@@ -165,9 +168,11 @@ def test_a_deferred_import_cycle_is_found(tmp_path):
 def test_private_imports_are_found(tmp_path):
     mods = _package(tmp_path, {"__init__.py": "", "a.py": "_x = 1\n",
                                "b.py": "from .a import _x\n",
-                               "c.py": "from . import a\ny = a._x\n"})
+                               "c.py": "from . import a\ny = a._x\n",
+                               "d.py": "from . import a as env\ny = env._x\n",
+                               "e.py": "import atb_neck_ros.a as m\ny = m._x\n"})
     assert sorted(u[:3] for u in _private_uses(mods)) == [
-        (f"{PKG.name}.b", f"{PKG.name}.a", "_x"), (f"{PKG.name}.c", f"{PKG.name}.a", "_x")]
+        (f"{PKG.name}.{m}", f"{PKG.name}.a", "_x") for m in "bcde"]
 
 
 @pytest.mark.parametrize("body,fat", [("from .a import x\n__all__ = ['x']\n", False),

@@ -114,7 +114,7 @@ def test_main_command_end_to_end():
     """`./scripts/l7` exactly as the README writes it; its figures against the bag itself, the
     offline model and the injury code (the bag is the L7 *reconstruction*)."""
     from atb_neck_ros import bagio, config
-    from atb_neck_ros.analysis.runs import run
+    from atb_neck_ros.analysis.evaluation.runs import run
     from atb_neck_ros.injury import dri, tolerance_set
     from atb_neck_ros.model import G
     from atb_neck_ros.model.segments import Segments

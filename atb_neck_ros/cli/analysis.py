@@ -16,7 +16,7 @@ from . import options as opt
 
 def _run(a, spec=None):
     from .. import config
-    from ..analysis.runs import run
+    from ..analysis.evaluation.runs import run
     cfg = config.load(a.config)
     if getattr(a, "drive", None):
         cfg = replace(cfg, drive_topic=a.drive)
@@ -41,7 +41,7 @@ def _jsonable(o):
 def _passes(a):
     """The recording's passes when no --config is given (UserError if it has no predictions)."""
     from .. import bagio
-    from ..analysis.recording import HEAD, passes
+    from ..analysis.recordings.recording import HEAD, passes
     if a.drive:
         raise UserError("--drive needs --config (without it the recording's own predictions "
                         "are analysed)")
@@ -53,8 +53,8 @@ def _passes(a):
 
 
 def _compare_recording(a) -> int:
-    from ..analysis.channels import display
-    from ..analysis.recording import scores
+    from ..analysis.evaluation.channels import display
+    from ..analysis.recordings.recording import scores
     cfc = None if a.cfc == 0 else a.cfc
     rows = scores(_passes(a), cfc=cfc,
                   progress=lambda m: print(f"compare: {m}", file=sys.stderr, flush=True))
@@ -96,8 +96,8 @@ def _compare_recording(a) -> int:
 
 
 def cmd_compare(a) -> int:
-    from ..analysis.channels import display
-    from ..analysis.compare import compare
+    from ..analysis.evaluation.channels import display
+    from ..analysis.evaluation.compare import compare
     if a.config is None:
         return _compare_recording(a)
     _, r = _run(a)
@@ -139,7 +139,7 @@ def cmd_compare(a) -> int:
 
 
 def _print_record_frame(rf) -> None:
-    """The record-frame block of compare (analysis.record_frame), when the record has one."""
+    """The record-frame block of compare (analysis.evaluation.record_frame), when the record has one."""
     if rf is None:
         return
     lo, hi = rf["window_ms"]
@@ -152,9 +152,9 @@ def _print_record_frame(rf) -> None:
 
 def cmd_diagnose(a) -> int:
     from .. import config
-    from ..analysis.batch import diagnose_doc
-    from ..analysis.diagnosis import diagnose, verdict_words
-    from ..analysis.numbers import explained_words
+    from ..analysis.cohort.batch import diagnose_doc
+    from ..analysis.identification.diagnosis import diagnose, verdict_words
+    from ..analysis.reporting.wording import explained_words
     cfg, r = _run(a)
     d = diagnose(r)
     out = diagnose_doc(r, d)
@@ -214,8 +214,8 @@ def _print_signature(sig, chain) -> None:
 
 def cmd_fit(a) -> int:
     from .. import config
-    from ..analysis.batch import named_params
-    from ..analysis.fitting import fit, free_params, make_problem
+    from ..analysis.cohort.batch import named_params
+    from ..analysis.identification.fitting import fit, free_params, make_problem
     cfg, r = _run(a)
     problem = make_problem(r)
     free = named_params(cfg.spec, a.params) if a.params else free_params(cfg.spec)
@@ -297,9 +297,9 @@ def fit_doc(a, cfg, f, free) -> dict:
 
 
 def cmd_report(a) -> int:
-    from ..analysis.report import write_report
+    from ..analysis.reporting.report import write_report
     if a.config is None:
-        from ..analysis.report import write_recording_report
+        from ..analysis.reporting.report import write_recording_report
         if a.ladder:
             raise UserError("--ladder needs --config (the ladder fits effects to a config)")
         ps = _passes(a)
@@ -327,9 +327,10 @@ def cmd_report(a) -> int:
 
 
 def _corridors(bags, cfg, r) -> dict:
-    """ARCGen corridors (analysis/corridors.py) of the record-frame channels of ``bags``'
+    """ARCGen corridors (analysis/cohort/corridors.py) of the record-frame channels of ``bags``'
     measured head (the config's measured topic), for the report of run ``r``."""
-    from ..analysis import corridors, record_frame
+    from ..analysis.cohort import corridors
+    from ..analysis.evaluation import record_frame
     from ..bagio import read_bag
     topic = cfg.measured_topic
     m = r.bag.series.get(topic)
@@ -351,8 +352,8 @@ def _corridors(bags, cfg, r) -> dict:
 
 
 def cmd_ladder(a) -> int:
-    from ..analysis.channels import display
-    from ..analysis.ladder import ladder, ladder_doc, step_lines
+    from ..analysis.evaluation.channels import display
+    from ..analysis.identification.ladder import ladder, ladder_doc, step_lines
     cfg, r = _run(a)
     steps = ladder(r, progress=lambda m: print(f"ladder: {m}", file=sys.stderr, flush=True))
     _write_ladder_config(a, cfg, r, steps)

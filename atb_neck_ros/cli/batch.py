@@ -1,5 +1,5 @@
 """`atb-neck batch (diagnose|ladder|fit|compare) RECORDS... -o DIR`: a thin shell over
-atb_neck_ros.analysis.batch (progress with ETA on stderr, one line per failed record, exit
+atb_neck_ros.analysis.cohort.batch (progress with ETA on stderr, one line per failed record, exit
 status = the number of failed records, at most 100)."""
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from . import options as opt
 
 def cmd_batch(a) -> int:
     from .. import config
-    from ..analysis import batch
+    from ..analysis.cohort import batch
     cfg = config.load(a.config) if a.config else config.default_config()
     if a.drive:
         cfg = replace(cfg, drive_topic=a.drive)
@@ -45,7 +45,7 @@ def cmd_batch(a) -> int:
 
 
 def add_commands(sub) -> None:
-    from ..analysis.batch import TASKS
+    from ..analysis.cohort.batch import TASKS
     s = sub.add_parser("batch", help="run diagnose, ladder, fit or compare on many records "
                        "(local process pool or Dask), resumable",
                        description="Records are bag directories or subjects files (their "

@@ -27,8 +27,8 @@ def cmd_reindex(a) -> int:
     """Mend the recording, then say per topic what it holds and its gaps (a predicted topic
     against the drive samples it answers): exit 3 when predictions are missing."""
     from .. import bagio
-    from ..analysis import gaps
-    from ..analysis.recording import recording_gaps
+    from ..analysis.recordings import stamp_gaps
+    from ..analysis.recordings.recording import recording_gaps
     from ..bagio.recover import reindex
     from ..messages import PREDICTED_TOPICS
     reindex(a.bag)
@@ -36,7 +36,7 @@ def cmd_reindex(a) -> int:
     for name, g in sorted(report.items()):
         if name != "_drive":
             print(f"reindex: {name}: {g.describe()}")
-    lines = gaps.missing_lines(report, "reindex", PREDICTED_TOPICS)
+    lines = stamp_gaps.missing_lines(report, "reindex", PREDICTED_TOPICS)
     print("\n".join(lines) if lines else "", end="\n" if lines else "")
     return 3 if lines else 0
 

@@ -226,7 +226,7 @@ def _drives(a, cfg) -> list:
         scales = _floats(a.scale, "--scale") if a.scale else [None]
         drives = [env.bag_drive(a.drive_bag, topic, s, cfg.drive_rotation) for s in scales]
         from .. import bagio
-        from ..analysis.unmeasured import gaps
+        from ..analysis.evaluation.unmeasured import gaps
         for g in gaps(bagio.read_bag(a.drive_bag, topics={topic}), topic):
             if g.axis.startswith(f"{topic} "):       # the drive's own axis, not the head's
                 print(f"envelope: note: {a.drive_bag} has no {g.axis} (written as 0): the "

@@ -23,7 +23,7 @@ def _write_predicted(writer, run, log_offset=0):
     import numpy as np
 
     from .. import bagio
-    from ..analysis.runs import margin_rows
+    from ..analysis.evaluation.runs import margin_rows
     from ..bagio import cdr
     from ..messages import BODY_TOPIC, BODY_TYPE, PREDICTED_TOPICS, predicted_fields
     from ..model.effects.base import COORDINATE_NAMES
@@ -110,7 +110,7 @@ def _body_figures(run) -> dict:
 
 def cmd_simulate(a) -> int:
     from .. import bagio, config
-    from ..analysis.runs import run, summary
+    from ..analysis.evaluation.runs import run, summary
     cfg = config.load(a.config)
     out = Path(a.output)
     if out.exists():

@@ -1,5 +1,5 @@
 """`atb-neck population --subjects FILE --config CFG -o DIR`: per-subject fits on the batch
-engine, the population model (analysis/population.py), the leave-one-subject-out check;
+engine, the population model (analysis/cohort/population.py), the leave-one-subject-out check;
 writes DIR/population.json, DIR/subjects.csv, DIR/typical.yaml and two PNGs."""
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ def _say(msg):
 
 
 def _batch(jobs, out_dir, a, client, label):
-    from ..analysis import batch
+    from ..analysis.cohort import batch
     show = fmt.BatchProgress()
 
     def progress(done, total, failed, cached, rate, eta, res):
@@ -36,9 +36,9 @@ def cmd_population(a) -> int:
     import numpy as np
 
     from .. import config
-    from ..analysis import population as pop
-    from ..analysis import population_study as study
-    from ..analysis import batch
+    from ..analysis.cohort import population as pop
+    from ..analysis.cohort import population_study as study
+    from ..analysis.cohort import batch
     from ..model import subjects as subjmod
     t0 = time.perf_counter()
     path = study.check_subjects_path(a.subjects)
@@ -109,7 +109,7 @@ def cmd_population(a) -> int:
 def _write_typical(dest, cfg, doc, sf, ids, keys, units, path):
     """typical.yaml: the config with the population's typical values and segments."""
     from .. import config
-    from ..analysis import population_study as study
+    from ..analysis.cohort import population_study as study
     typical = study.typical_segments(doc["anthropometry"],
                                      [sf.subjects[s].segments for s in ids])
     tcfg = study.with_values(cfg, {k: doc["parameters"][k]["mean"] for k in keys}, typical)

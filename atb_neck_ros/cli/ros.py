@@ -34,7 +34,7 @@ def cmd_replay(a) -> int:
     import json
     import sys
     from .. import bagio, config
-    from ..analysis.replay_summary import summarize_recording
+    from ..analysis.recordings.replay_summary import summarize_recording
     from ..errors import UserError
     from ..ros.replay import replay
     from . import format as fmt

@@ -33,7 +33,7 @@ from itertools import product
 
 import numpy as np
 
-from ..analysis.runs import injury_of
+from ..analysis.evaluation.runs import injury_of
 from ..errors import UserError
 from ..injury import MODES, dri, tolerance_set
 from ..injury.brinkley import brinkley

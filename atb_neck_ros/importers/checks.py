@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis.filters import cfc_filter
+from ..analysis.evaluation.filters import cfc_filter
 from .conventions import cumtrapz
 
 CFC_INTEGRATE = 180.0

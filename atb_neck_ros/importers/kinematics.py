@@ -35,7 +35,7 @@ import json
 
 import numpy as np
 
-from ..analysis.unmeasured import MARK
+from ..analysis.evaluation.unmeasured import MARK
 from ..errors import UserError
 from ..model import G
 from ..model.chain import to_body

@@ -31,7 +31,7 @@ import yaml
 
 from ..errors import UserError
 from ..messages import INPUT_TOPICS
-from ..analysis.unmeasured import MARK as UNMEASURED
+from ..analysis.evaluation.unmeasured import MARK as UNMEASURED
 from ..model import G
 from . import conventions as cv
 from . import kinematics

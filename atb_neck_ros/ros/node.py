@@ -38,7 +38,7 @@ from visualization_msgs.msg import MarkerArray
 
 from .. import config as cfgmod
 from .. import diagnostics, drive_guard
-from ..analysis.running_error import RunningError, noise_values
+from ..analysis.evaluation.running_error import RunningError, noise_values
 from ..errors import UserError
 from ..injury import DRIFilter, margins, tolerance_set
 from ..injury.brinkley import LEVELS as BRINKLEY_LEVELS, BrinkleyState

@@ -15,7 +15,7 @@ most ``DRAIN_S``), then closes the bag. A disk error is one line naming what to 
 Loud where not lossless: at stop, per topic, the messages and the gaps in their stamps; a
 predicted topic is checked against the drive stamps it answers (the node's ``drive_topic``
 from /diagnostics): a drive sample recorded while the node ran without its prediction is a
-gap, and the recorder exits 3 (analysis/gaps.py).
+gap, and the recorder exits 3 (analysis/recordings/stamp_gaps.py).
 
 ``--source BAG``: the bag being played, whose ``custom_data`` (provenance, test time zero) the
 recording keeps under ``source.<key>`` (analysis of the recording then refers to it).
@@ -31,7 +31,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
 from .. import bagio
-from ..analysis import gaps as gapsmod
+from ..analysis.recordings import stamp_gaps as gapsmod
 from ..errors import UserError
 from ..messages import PREDICTED_TOPICS
 from . import data_path, isolation, qos
@@ -174,7 +174,7 @@ def _drive_topic(data, logs):
 
 
 def stop_report(stamps, logs, last_diagnostics, predicted=tuple(PREDICTED_TOPICS)) -> dict:
-    """{topic: Gaps} of what was recorded (analysis.gaps.of_recording), the drive topic
+    """{topic: Gaps} of what was recorded (analysis.recordings.stamp_gaps.of_recording), the drive topic
     from the last recorded /diagnostics."""
     drive, node_up = _drive_topic(last_diagnostics, logs)
     return gapsmod.of_recording(stamps, logs, drive, node_up, predicted)

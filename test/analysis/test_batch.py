@@ -14,9 +14,9 @@ from pathlib import Path
 import pytest
 
 from atb_neck_ros import config
-from atb_neck_ros.analysis import batch
-from atb_neck_ros.analysis.compare import compare
-from atb_neck_ros.analysis.runs import run
+from atb_neck_ros.analysis.cohort import batch
+from atb_neck_ros.analysis.evaluation.compare import compare
+from atb_neck_ros.analysis.evaluation.runs import run
 
 ROOT = Path(__file__).resolve().parents[2]
 L7_BAG = ROOT / "bags" / "l7_drop_10g"

@@ -1,4 +1,4 @@
-"""The completeness test of the diagnosis (`analysis.completeness`) against its own promise:
+"""The completeness test of the diagnosis (`analysis.identification.completeness`) against its own promise:
 a correct model is called incomplete in at most ALPHA of records, whatever the drive sensor's
 noise. Records from the independent held-out generator (`heldout.py`), the config being the
 truth itself (so the residual is noise only), with a drive σ 1× and 2× the head's — the case
@@ -15,9 +15,9 @@ import pytest
 from scipy import stats
 
 from atb_neck_ros import config
-from atb_neck_ros.analysis import completeness
-from atb_neck_ros.analysis.fitting import make_problem
-from atb_neck_ros.analysis.runs import run
+from atb_neck_ros.analysis.identification import completeness
+from atb_neck_ros.analysis.identification.fitting import make_problem
+from atb_neck_ros.analysis.evaluation.runs import run
 
 from . import heldout
 

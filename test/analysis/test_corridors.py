@@ -1,4 +1,4 @@
-"""Response corridors (analysis/corridors.py, ARCGen): a group without spread is its own
+"""Response corridors (analysis/cohort/corridors.py, ARCGen): a group without spread is its own
 corridor; the corridor lies below and above the characteristic average in that order, as
 wide at the peak as the peaks' own standard deviation (an independent statistic of the
 curves); and the GPL-3.0 package is never imported with ours."""
@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from atb_neck_ros.analysis import corridors
+from atb_neck_ros.analysis.cohort import corridors
 from atb_neck_ros.errors import UserError
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -71,8 +71,8 @@ def test_missing_arcgen_is_one_line(monkeypatch):
 
 
 def test_the_gpl_package_is_not_imported_with_ours():
-    code = ("import sys, atb_neck_ros, atb_neck_ros.analysis.corridors, "
-            "atb_neck_ros.analysis.report, atb_neck_ros.cli, atb_neck_ros.design.plots; "
+    code = ("import sys, atb_neck_ros, atb_neck_ros.analysis.cohort.corridors, "
+            "atb_neck_ros.analysis.reporting.report, atb_neck_ros.cli, atb_neck_ros.design.plots; "
             "assert 'arcgen' not in sys.modules, 'arcgen imported'")
     p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert p.returncode == 0, p.stderr

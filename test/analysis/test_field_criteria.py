@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 
 from atb_neck_ros import config
-from atb_neck_ros.analysis.compare import compare
-from atb_neck_ros.analysis.report import field_criteria_html
-from atb_neck_ros.analysis.runs import run, summary
+from atb_neck_ros.analysis.evaluation.compare import compare
+from atb_neck_ros.analysis.reporting.report import field_criteria_html
+from atb_neck_ros.analysis.evaluation.runs import run, summary
 from atb_neck_ros.injury.brinkley import brinkley
 from atb_neck_ros.injury.risk import risk_functions
 from test.atb import cli

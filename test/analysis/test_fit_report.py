@@ -40,7 +40,7 @@ def test_fit_never_writes_a_worse_config(tmp_path, monkeypatch, capsys):
     """A fit that ends worse than the start (forced here) keeps the original and says so."""
     import argparse
 
-    import atb_neck_ros.analysis.fitting as fitting
+    import atb_neck_ros.analysis.identification.fitting as fitting
     from atb_neck_ros.cli import analysis as cli_analysis
     real_fit = fitting.fit
 

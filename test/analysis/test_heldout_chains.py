@@ -30,9 +30,9 @@ import pytest
 from scipy import stats
 
 from atb_neck_ros import config
-from atb_neck_ros.analysis import completeness
-from atb_neck_ros.analysis.ladder import ladder
-from atb_neck_ros.analysis.runs import run
+from atb_neck_ros.analysis.identification import completeness
+from atb_neck_ros.analysis.identification.ladder import ladder
+from atb_neck_ros.analysis.evaluation.runs import run
 
 from test import atb as shared
 

@@ -20,8 +20,8 @@ import pytest
 from scipy import stats
 
 from atb_neck_ros import config
-from atb_neck_ros.analysis.diagnosis import diagnose
-from atb_neck_ros.analysis.runs import run
+from atb_neck_ros.analysis.identification.diagnosis import diagnose
+from atb_neck_ros.analysis.evaluation.runs import run
 
 from test import atb as shared
 
@@ -46,7 +46,7 @@ else:   # every effect once (muscle twice); drive/head σ ratios 0, 1, 2 each tw
                    ("qdamp", 0.0, 1), ("neck", 1.0, 1), ("head", 0.0, 1)]
     NONE_RUNS = [("none", 2.0, 1)]
     # the mounts a muscle fit had absorbed to the noise floor (named `high` before the
-    # measurement rivals of `analysis.alternatives`), and two of the earlier cases
+    # measurement rivals of `analysis.identification.alternatives`), and two of the earlier cases
     MOUNTS = [(250.0, 0.3, 1.0, 5), (350.0, 0.1, 1.0, 5), (400.0, 0.1, 1.0, 5),
               (300.0, 0.1, 2.0, 6), (200.0, 0.3, 2.0, 6)]
     CLOCKS = [(1e-3, 1.0, 5), (5e-3, 1.0, 5), (2e-3, 2.0, 6)]
@@ -150,7 +150,7 @@ def test_fitted_values_within_2_sigma_as_often_as_a_correct_fit_should(bags):
 # σ honesty with a noisy drive: independent realisations (one record per seed: the records of
 # one seed share their drive-noise draw, so they are one event, not several). The muscle's
 # delay/time-constant valley bends at this noise: its σ come from the profile likelihood
-# (`analysis.profile`; with the linearised sandwich alone one record sat at τ −7.6σ).
+# (`analysis.identification.profile_likelihood`; with the linearised sandwich alone one record sat at τ −7.6σ).
 NOISY_SEEDS = range(3, 11)
 
 

@@ -10,9 +10,9 @@ import pytest
 import yaml
 
 from atb_neck_ros import bagio, config
-from atb_neck_ros.analysis.compare import compare
-from atb_neck_ros.analysis.diagnosis import diagnose
-from atb_neck_ros.analysis.runs import run
+from atb_neck_ros.analysis.evaluation.compare import compare
+from atb_neck_ros.analysis.identification.diagnosis import diagnose
+from atb_neck_ros.analysis.evaluation.runs import run
 from atb_neck_ros.errors import UserError
 from atb_neck_ros.model import G
 from test.atb import cli as _cli

@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from atb_neck_ros.analysis.iso18571 import iso18571, rating_band
+from atb_neck_ros.analysis.evaluation.iso18571 import iso18571, rating_band
 
 T = np.arange(0.0, 0.3, 1e-4)
 BASE = np.sin(2 * np.pi * 5 * T) * np.exp(-3 * T) + 0.3 * np.exp(-((T - 0.1) / 0.02) ** 2)

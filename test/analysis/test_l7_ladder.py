@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from atb_neck_ros import config
-from atb_neck_ros.analysis.ladder import ladder
-from atb_neck_ros.analysis.runs import run
+from atb_neck_ros.analysis.identification.ladder import ladder
+from atb_neck_ros.analysis.evaluation.runs import run
 from test import atb
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from atb_neck_ros.analysis.ladder import over_floor
-from atb_neck_ros.analysis.report import _plot_ladder
+from atb_neck_ros.analysis.identification.ladder import over_floor
+from atb_neck_ros.analysis.reporting.report import _plot_ladder
 from test.atb import cli
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from atb_neck_ros.analysis.channels import Channel
-from atb_neck_ros.analysis.metrics import failure_windows, sprague_geers
+from atb_neck_ros.analysis.evaluation.channels import Channel
+from atb_neck_ros.analysis.evaluation.metrics import failure_windows, sprague_geers
 
 
 def test_sprague_geers_known_cases():

@@ -7,8 +7,8 @@ import numpy as np
 from scipy import stats
 
 from atb_neck_ros import config
-from atb_neck_ros.analysis import population as pop
-from atb_neck_ros.analysis import population_study as study
+from atb_neck_ros.analysis.cohort import population as pop
+from atb_neck_ros.analysis.cohort import population_study as study
 from atb_neck_ros.cli import population as cli
 
 KEYS = ["effects.neck_pitch.S1", "effects.neck_pitch.theta0"]

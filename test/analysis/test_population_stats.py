@@ -1,4 +1,4 @@
-"""The population model's statistics (analysis/population.py) on cohorts drawn from KNOWN
+"""The population model's statistics (analysis/cohort/population.py) on cohorts drawn from KNOWN
 population distributions by this test's own generator: θ_i ~ N(μ, Ω) on the ln scale, the
 estimates y_i ~ N(θ_i, C_i) with C_i of the size the cohort's fits give (σ of ln k1, k2, c1
 between 1 % and 15 %, correlated). Coverage is checked at the stated 95 % against the binomial
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from atb_neck_ros.analysis import population as pop
+from atb_neck_ros.analysis.cohort import population as pop
 
 NAMES = ("k1", "k2", "c1")
 MU = np.log([8756.34, 689476.0, 262.69])
@@ -143,7 +143,7 @@ def test_combine_keeps_a_record_with_a_parameter_at_its_bound():
     record is its own estimate (a pseudo-inverse round trip returned y = 0: the subject's
     stiffness became 1 N/m), and two such records give the precision-weighted mean of each
     parameter (diagonal C: per parameter, Σ y/σ² / Σ 1/σ²)."""
-    from atb_neck_ros.analysis.population import combine
+    from atb_neck_ros.analysis.cohort.population import combine
     y1, c1 = np.array([3.4, 9.6, -34.5]), np.diag([1e-3, 1e-4, 1e24])
     y, C, ratio = combine([(y1, c1)])
     assert np.array_equal(y, y1) and np.array_equal(C, c1) and ratio == 1.0

@@ -1,9 +1,9 @@
-"""Scores in the record's own frames (analysis/record_frame.py), against hand-made records."""
+"""Scores in the record's own frames (analysis/evaluation/record_frame.py), against hand-made records."""
 
 import numpy as np
 
-from atb_neck_ros.analysis import record_frame
-from atb_neck_ros.analysis.diagnosis import completeness_answer
+from atb_neck_ros.analysis.evaluation import record_frame
+from atb_neck_ros.analysis.identification.diagnosis import completeness_answer
 from atb_neck_ros.model.segments import G
 
 

@@ -1,4 +1,4 @@
-"""Post-analysis of recordings from their own predicted topics (analysis/recording.py):
+"""Post-analysis of recordings from their own predicted topics (analysis/recordings/recording.py):
 pass boundaries on synthetic stamps; on a recording of one simulated pass, the no-config
 compare equals the --config one (same channels, window, filter) to 1e-9; the README's
 commands of that section as written."""
@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 
 from atb_neck_ros import config
-from atb_neck_ros.analysis.compare import compare
-from atb_neck_ros.analysis.recording import boundaries
-from atb_neck_ros.analysis.runs import run
+from atb_neck_ros.analysis.evaluation.compare import compare
+from atb_neck_ros.analysis.recordings.recording import boundaries
+from atb_neck_ros.analysis.evaluation.runs import run
 from test import docs  # noqa: E402
 from test.atb import cli
 
@@ -100,7 +100,7 @@ def test_a_pass_with_missing_predictions_says_where():
     against the recorded drive (node up before it); a drive sample from before the node was
     up is not expected of it."""
     from atb_neck_ros import bagio
-    from atb_neck_ros.analysis.recording import STARTED, prediction_gaps
+    from atb_neck_ros.analysis.recordings.recording import STARTED, prediction_gaps
     t = np.round(np.arange(0.0, 0.895, 1e-3), 6)
     log = 10 ** 18 + np.arange(len(t)) * 1_000_000
     drive = bagio.Series("/seat/imu", "sensor_msgs/msg/Imu", t, {}, log_ns=log)

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from atb_neck_ros import config
-from atb_neck_ros.analysis.diagnosis import diagnose
-from atb_neck_ros.analysis.runs import run
+from atb_neck_ros.analysis.identification.diagnosis import diagnose
+from atb_neck_ros.analysis.evaluation.runs import run
 from atb_neck_ros.errors import UserError
 
 from . import heldout

@@ -4,7 +4,7 @@ is one UserError sentence, not a traceback."""
 import pytest
 
 from atb_neck_ros import bagio
-from atb_neck_ros.analysis.replay_summary import summarize_recording
+from atb_neck_ros.analysis.recordings.replay_summary import summarize_recording
 from atb_neck_ros.errors import UserError
 
 
@@ -28,7 +28,7 @@ def test_the_summary_is_the_recordings_own_analysis_with_the_configured_toleranc
     from pathlib import Path
 
     from atb_neck_ros import config
-    from atb_neck_ros.analysis.runs import run, summary
+    from atb_neck_ros.analysis.evaluation.runs import run, summary
     from atb_neck_ros.cli import main
     from atb_neck_ros.injury import tolerance_set
     from atb_neck_ros.model import G

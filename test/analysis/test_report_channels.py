@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from atb_neck_ros import config
-from atb_neck_ros.analysis.channels import channels, display
-from atb_neck_ros.analysis.filters import cfc_filter
-from atb_neck_ros.analysis.report import channel_curves, channel_figure
-from atb_neck_ros.analysis.runs import run
+from atb_neck_ros.analysis.evaluation.channels import channels, display
+from atb_neck_ros.analysis.evaluation.filters import cfc_filter
+from atb_neck_ros.analysis.reporting.report import channel_curves, channel_figure
+from atb_neck_ros.analysis.evaluation.runs import run
 
 ROOT = Path(__file__).resolve().parents[2]
 

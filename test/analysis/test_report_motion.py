@@ -1,4 +1,4 @@
-"""The report's animated side view (analysis/report_motion.py) in headless Chromium: the
+"""The report's animated side view (analysis/reporting/report_motion.py) in headless Chromium: the
 report of the L7 bag — a RECONSTRUCTION from published peak values, not the original
 recording — opens without console errors or network requests, its frames cover the impact
 and move the figure, play advances it, the failure windows are on its time axis, the still
@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from atb_neck_ros import config
-from atb_neck_ros.analysis.compare import compare
-from atb_neck_ros.analysis.report_motion import motion_frames, side_view_html
-from atb_neck_ros.analysis.runs import run
+from atb_neck_ros.analysis.evaluation.compare import compare
+from atb_neck_ros.analysis.reporting.report_motion import motion_frames, side_view_html
+from atb_neck_ros.analysis.evaluation.runs import run
 from atb_neck_ros.model import build, figure
 from test.browser import needs_browser, open_html
 from test.atb import cli

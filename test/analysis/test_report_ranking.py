@@ -4,7 +4,7 @@ is significant."""
 
 import pytest
 
-from atb_neck_ros.analysis import report
+from atb_neck_ros.analysis.reporting import report
 
 CANDIDATES = [("head_pitch", -2267.0), ("seat_coupling", -10.5), ("active_muscle", 3.2),
               ("quadratic_damping", 5896.0)]
@@ -46,8 +46,8 @@ def test_the_record_frame_figures_texts_do_not_overlap():
     labels of neighbouring panels never meet, and the legend names both curves."""
     import numpy as np
     import matplotlib.pyplot as plt
-    from atb_neck_ros.analysis import record_frame
-    from atb_neck_ros.analysis.report_record_frame import record_frame_figure
+    from atb_neck_ros.analysis.evaluation import record_frame
+    from atb_neck_ros.analysis.reporting.report_record_frame import record_frame_figure
     t = np.arange(0.05, 0.25, 1e-4)
     curve = {"head_ax_sled": -25 * np.sin(20 * t), "head_az_sled": 15 * np.cos(30 * t),
              "head_alpha": 2000 * np.sin(40 * t), "head_rotation": 90 * np.sin(15 * t) ** 2}
@@ -79,9 +79,9 @@ def test_the_record_frame_figure_names_the_corridor_in_its_legend():
     characteristic average beside the two curves."""
     import numpy as np
     import matplotlib.pyplot as plt
-    from atb_neck_ros.analysis import record_frame
-    from atb_neck_ros.analysis.corridors import Corridor
-    from atb_neck_ros.analysis.report_record_frame import record_frame_figure
+    from atb_neck_ros.analysis.evaluation import record_frame
+    from atb_neck_ros.analysis.cohort.corridors import Corridor
+    from atb_neck_ros.analysis.reporting.report_record_frame import record_frame_figure
     t = np.arange(0.05, 0.25, 1e-3)
     curve = {k: np.sin(20 * t) for k in record_frame.CHANNELS}
     avg = np.c_[t, np.sin(20 * t)]

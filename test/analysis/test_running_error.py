@@ -1,12 +1,12 @@
 """The node's live error figures in units of the residual's noise floor
-(analysis/running_error.py), against white noise of known σ: the floor recovers σ, a
+(analysis/evaluation/running_error.py), against white noise of known σ: the floor recovers σ, a
 pure-noise residual scores 1, a known offset scores √(1 + (b/σ)²)."""
 
 import math
 
 import numpy as np
 
-from atb_neck_ros.analysis.running_error import RunningError, noise_values
+from atb_neck_ros.analysis.evaluation.running_error import RunningError, noise_values
 
 SIGMA = (0.3, 0.2, 0.005)          # head_fx, head_fz m/s², head_rate rad/s
 N_QUIET, N_ACTIVE = 2000, 3000

@@ -12,11 +12,11 @@ import pytest
 import yaml
 
 from atb_neck_ros import config
-from atb_neck_ros.analysis.compare import compare
-from atb_neck_ros.analysis.diagnosis import structured_channels
-from atb_neck_ros.analysis.fitting import make_problem
-from atb_neck_ros.analysis.runs import run
-from atb_neck_ros.analysis.signature import residual_signature
+from atb_neck_ros.analysis.evaluation.compare import compare
+from atb_neck_ros.analysis.identification.diagnosis import structured_channels
+from atb_neck_ros.analysis.identification.fitting import make_problem
+from atb_neck_ros.analysis.evaluation.runs import run
+from atb_neck_ros.analysis.identification.signature import residual_signature
 
 from .test_hidden_effects import ring_bag
 from test.atb import cli as _cli
@@ -117,7 +117,7 @@ def test_consistent_residual_has_an_empty_signature():
 
 
 def test_report_shows_the_residual_spectrum_beside_its_time_history():
-    from atb_neck_ros.analysis.report import _plot_signature
+    from atb_neck_ros.analysis.reporting.report import _plot_signature
     cfg = _seat_cfg()
     problem = make_problem(run(cfg, MOUNTS / "hidden_mount_40"))
     sig = residual_signature(problem, cfg.spec, structured_channels(problem, cfg.spec))

@@ -1,5 +1,5 @@
-"""What a record's missing axes hide (analysis.unmeasured), and numbers for people
-(analysis.numbers): pure functions on small hand-made inputs."""
+"""What a record's missing axes hide (analysis.evaluation.unmeasured), and numbers for people
+(analysis.reporting.wording): pure functions on small hand-made inputs."""
 
 import json
 from types import SimpleNamespace
@@ -7,8 +7,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from atb_neck_ros.analysis.numbers import explained_words, with_sigma
-from atb_neck_ros.analysis.unmeasured import MARK, gaps, marked, not_judged, not_scored, words
+from atb_neck_ros.analysis.reporting.wording import explained_words, with_sigma
+from atb_neck_ros.analysis.evaluation.unmeasured import (MARK, gaps, marked, not_judged,
+                                                         not_scored, words)
 
 
 class _Imu:

@@ -1,4 +1,4 @@
-"""The verdict's two questions answered apart (`analysis/verdict.py`): which effect is next and
+"""The verdict's two questions answered apart (`analysis/identification/verdict.py`): which effect is next and
 how sure (`missing_effect`, `confidence`), and is anything left (`complete`).
 
 - The misfit scale of a likelihood ratio against its analytic value for autocorrelated noise.
@@ -20,9 +20,9 @@ import pytest
 from scipy.signal import butter, lfilter
 
 from atb_neck_ros import bagio, config
-from atb_neck_ros.analysis.diagnosis import diagnose
-from atb_neck_ros.analysis.runs import run
-from atb_neck_ros.analysis.verdict import andrews_lags, misfit_scale
+from atb_neck_ros.analysis.identification.diagnosis import diagnose
+from atb_neck_ros.analysis.evaluation.runs import run
+from atb_neck_ros.analysis.identification.verdict import andrews_lags, misfit_scale
 
 from . import heldout
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from atb_neck_ros import bagio, config
-from atb_neck_ros.analysis.filters import cfc_filter
-from atb_neck_ros.analysis.runs import run
+from atb_neck_ros.analysis.evaluation.filters import cfc_filter
+from atb_neck_ros.analysis.evaluation.runs import run
 from atb_neck_ros.model import G
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from atb_neck_ros import bagio
-from atb_neck_ros.analysis.unmeasured import MARK
+from atb_neck_ros.analysis.evaluation.unmeasured import MARK
 from atb_neck_ros.model import G, ModelSpec, build, simulate
 from atb_neck_ros.synth import l7
 from atb_neck_ros.synth.pulses import bump, drop_pulse

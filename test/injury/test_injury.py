@@ -66,7 +66,7 @@ def test_newton_check_on_the_l7_bag():
     from pathlib import Path
 
     from atb_neck_ros import config
-    from atb_neck_ros.analysis.runs import run
+    from atb_neck_ros.analysis.evaluation.runs import run
     from atb_neck_ros.model import L7
     root = Path(__file__).resolve().parents[2]
     r = run(config.load(root / "config" / "l7_slip.yaml"), root / "bags" / "l7_drop_10g")

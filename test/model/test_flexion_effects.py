@@ -160,7 +160,7 @@ FLEXION_EFFECTS = {"chin_chest", "flexion_hysteresis", "extensor_reflex"}
 
 
 def test_the_flexion_effects_are_ladder_candidates_once_both_pitch_joints_are_in():
-    from atb_neck_ros.analysis.diagnosis import candidates_for
+    from atb_neck_ros.analysis.identification.diagnosis import candidates_for
     slip = ModelSpec({"slip_joint": REGISTRY["slip_joint"].typical()})
     assert not FLEXION_EFFECTS & set(candidates_for(slip))
     both = ModelSpec({**_pitches()})

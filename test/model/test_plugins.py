@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from atb_neck_ros import config
-from atb_neck_ros.analysis.diagnosis import candidates_for
+from atb_neck_ros.analysis.identification.diagnosis import candidates_for
 from atb_neck_ros.errors import UserError
 from atb_neck_ros.model import build
 from atb_neck_ros.model.effects import REGISTRY, plugins
@@ -162,8 +162,8 @@ def test_plugin_measurement_effect_is_fittable(clean_registry):
     """`fit` on a plugin's parameters: the example mount's ω, ζ from the hidden bag's head IMU."""
     from dataclasses import replace as dc_replace
 
-    from atb_neck_ros.analysis.fitting import fit, free_params, make_problem
-    from atb_neck_ros.analysis.runs import run
+    from atb_neck_ros.analysis.identification.fitting import fit, free_params, make_problem
+    from atb_neck_ros.analysis.evaluation.runs import run
     plugins.load(str(MOUNT))
     bag = ROOT / "test" / "data" / "hidden_mount" / "hidden_mount_25"
     truth = yaml.safe_load((bag.parent / "manifest.yaml").read_text())[bag.name]["params"]

@@ -19,7 +19,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from sensor_msgs.msg import Imu  # noqa: E402
 
 from atb_neck_ros import bagio, config  # noqa: E402
-from atb_neck_ros.analysis.runs import run  # noqa: E402
+from atb_neck_ros.analysis.evaluation.runs import run  # noqa: E402
 from atb_neck_ros.bagio import recover  # noqa: E402
 from atb_neck_ros.messages import INPUT_TOPICS, PREDICTED_TOPICS  # noqa: E402
 from atb_neck_ros.ros.replay import expected_counts  # noqa: E402

@@ -194,7 +194,7 @@ def test_view_live_forwards_the_running_node():
             pytest.fail("the bridge did not subscribe /predicted/head/imu within 20 s\n"
                         f"view (exit {view.poll()}):\n{procs.tail(view, 40)}\n"
                         f"node (exit {node.poll()}):\n{procs.tail(node, 20)}")
-        from atb_neck_ros.analysis.runs import run
+        from atb_neck_ros.analysis.evaluation.runs import run
         drive = bagio.read_bag(BAG).get("/chest/imu")
         expected = run(config.load(CFG), BAG).result
         # a quarter of real time: node, bridge, player and this test share 2 loaded cores, and

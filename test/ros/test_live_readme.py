@@ -18,7 +18,7 @@ import pytest
 from test.ros.harness import DOMAIN, ROOT, Procs  # sets the isolated domain first
 
 pytest.importorskip("rclpy")
-from atb_neck_ros.analysis.recording import read_passes, scores  # noqa: E402
+from atb_neck_ros.analysis.recordings.recording import read_passes, scores  # noqa: E402
 from test import docs  # noqa: E402
 
 TITLE = "Live: add an effect while the bag loops and watch the error fall"

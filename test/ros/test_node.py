@@ -15,7 +15,7 @@ from geometry_msgs.msg import WrenchStamped  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
 
 from atb_neck_ros import bagio, config  # noqa: E402
-from atb_neck_ros.analysis.runs import run  # noqa: E402
+from atb_neck_ros.analysis.evaluation.runs import run  # noqa: E402
 
 BAG = ROOT / "bags" / "l7_drop_10g"
 CFG = ROOT / "config" / "l7_slip.yaml"

@@ -14,7 +14,7 @@ from sensor_msgs.msg import Imu  # noqa: E402
 from visualization_msgs.msg import MarkerArray  # noqa: E402
 
 from atb_neck_ros import config  # noqa: E402
-from atb_neck_ros.analysis.runs import run  # noqa: E402
+from atb_neck_ros.analysis.evaluation.runs import run  # noqa: E402
 from atb_neck_ros.model import build, figure  # noqa: E402
 
 

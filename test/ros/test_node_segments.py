@@ -11,7 +11,7 @@ rclpy = pytest.importorskip("rclpy")
 from sensor_msgs.msg import Imu  # noqa: E402
 
 from atb_neck_ros import bagio, config  # noqa: E402
-from atb_neck_ros.analysis.runs import run  # noqa: E402
+from atb_neck_ros.analysis.evaluation.runs import run  # noqa: E402
 from atb_neck_ros.model.segments import Segments  # noqa: E402
 
 BAG = ROOT / "bags" / "l7_drop_10g"

@@ -17,7 +17,7 @@ import json
 
 import numpy as np
 
-from ..model import build, figure
+from ...model import build, figure
 
 STEP_MS = 2.0                    # between animation frames (ms of test time)
 WINDOW_MS = (-50.0, 300.0)       # from the time reference: the impact and the rebound
@@ -52,7 +52,7 @@ def motion_frames(r) -> dict:
     """The side view's data: ``t_ms`` (frame times from the time reference), ``points``
     name -> N×2 (x, z) m in frame seat (NaN where a measured target has no sample), the
     registration ``offset`` (m) and which ``measured`` topics the bag has."""
-    from .. import bagio
+    from ... import bagio
     res = r.result
     t_ms_all = (res.t - r.t_ref) * 1e3
     lo, hi = max(WINDOW_MS[0], t_ms_all[0]), min(WINDOW_MS[1], t_ms_all[-1])

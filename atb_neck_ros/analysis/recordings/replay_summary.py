@@ -2,7 +2,7 @@
 
 Read from what the node *published* (the recording's ``/predicted/*`` topics) and the measured
 topics recorded beside them, not re-simulated, through the same functions as ``compare`` and
-``report`` of a recording (``analysis.recording``: the pass, its channels, its injury figures
+``report`` of a recording (``analysis.recordings.recording``: the pass, its channels, its injury figures
 with the replay's tolerance set). Times are from impact when the bag says when it was, else
 from the onset the node reported.
 """
@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import bagio
-from ..errors import UserError
-from ..messages import PREDICTED_TOPICS
-from ..model import G
+from ... import bagio
+from ...errors import UserError
+from ...messages import PREDICTED_TOPICS
+from ...model import G
 from . import recording
-from .channels import channels
-from .runs import summary
+from ..evaluation.channels import channels
+from ..evaluation.runs import summary
 
 
 def _peak(t, column, t_ref, fn=np.argmax):

@@ -1,5 +1,5 @@
 """`atb-neck population`'s pipeline: a subjects file's records fitted on the batch engine
-(stage 1), the population model over the subjects (stage 2, ``analysis/population.py``), and
+(stage 1), the population model over the subjects (stage 2, ``analysis/cohort/population.py``), and
 the leave-one-subject-out check; returns the documents the command writes.
 
 Stage 1 fits each record alone (``batch fit``: every record is a task, so the process pool
@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import UserError
+from ...errors import UserError
 from . import batch, population as pop
 
 DEFAULT_PARAMS = ("effects.slip_joint.k1", "effects.slip_hardening.k2", "effects.slip_joint.c1")
@@ -52,8 +52,8 @@ def normalise(keys) -> list:
 
 def with_values(cfg, values: dict, seg=None):
     """``cfg`` with parameter values {effects.<name>.<param>: v} (and segments ``seg``)."""
-    from .. import config as cfgmod
-    from ..model import ModelSpec
+    from ... import config as cfgmod
+    from ...model import ModelSpec
     eff = {k: dict(v) for k, v in cfg.spec.effects.items()}
     for key, v in values.items():
         _, name, p = key.split(".")
@@ -66,7 +66,7 @@ def with_values(cfg, values: dict, seg=None):
 def covariates_of(subjects: dict) -> dict:
     """Covariate name -> value per subject (ln stature and ln body mass relative to L7's),
     for those every subject has."""
-    from ..model import subjects as subjmod
+    from ...model import subjects as subjmod
     out = {}
     for name, field_, ref in (("ln_stature_ratio", "height_m", subjmod.L7_HEIGHT_M),
                               ("ln_mass_ratio", "mass_kg", subjmod.L7_MASS_KG)):
@@ -192,8 +192,8 @@ def typical_segments(anthro: dict | None, stated=()):
     and mass (model/subjects.py's rule); when the subjects give no sizes, the segments every
     subject states alike (``stated``: the subjects' segments; a volunteer set sharing one
     head), else L7's."""
-    from ..model import subjects as subjmod
-    from ..model.segments import L7
+    from ...model import subjects as subjmod
+    from ...model.segments import L7
     if anthro is None:
         stated = list(stated)
         return stated[0] if stated and all(s == stated[0] for s in stated) else L7
@@ -205,9 +205,9 @@ def typical_segments(anthro: dict | None, stated=()):
 def loso_jobs(sf, cfg, ids, Y, C, keys, covs, P_full: pop.Population) -> list:
     """The predict jobs of the leave-one-subject-out check: per record of each fitted
     subject, three models (:data:`MODELS`)."""
-    from ..model import subjects as subjmod
-    from ..model.segments import L7
-    from ..model.effects import REGISTRY
+    from ...model import subjects as subjmod
+    from ...model.segments import L7
+    from ...model.effects import REGISTRY
     out = []
     names = {c: np.array([covs[c][s] for s in ids]) for c in covs}
     for i, sid in enumerate(ids):
@@ -236,7 +236,7 @@ def loso_jobs(sf, cfg, ids, Y, C, keys, covs, P_full: pop.Population) -> list:
 
 
 def cfgmod_with_segments(cfg, seg):
-    from .. import config as cfgmod
+    from ... import config as cfgmod
     return cfgmod.with_segments(cfg, seg)
 
 

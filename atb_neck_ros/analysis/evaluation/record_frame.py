@@ -21,10 +21,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model.chain import rotate
-from ..model.segments import G
+from ...model.chain import rotate
+from ...model.segments import G
 from .iso18571 import iso18571
-from ..topics import HEAD_IMU
+from ...topics import HEAD_IMU
 
 WINDOW = (0.050, 0.250)          # s from the record's first sample
 RATE = 1e4                       # Hz, ISO/TS 18571's sampling

@@ -6,17 +6,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import bagio
-from ..config import Config
-from ..errors import UserError
-from ..injury import MODES, dri, margins, nij, tolerance_set
-from ..injury.brinkley import brinkley, brinkley_summary
-from ..injury.risk import risks
-from ..model import G, build, simulate
-from ..model.segments import IN
-from ..model.simulator import Result
+from ... import bagio
+from ...config import Config
+from ...errors import UserError
+from ...injury import MODES, dri, margins, nij, tolerance_set
+from ...injury.brinkley import brinkley, brinkley_summary
+from ...injury.risk import risks
+from ...model import G, build, simulate
+from ...model.segments import IN
+from ...model.simulator import Result
 from . import unmeasured
-from ..topics import SEAT_IMU
+from ...topics import SEAT_IMU
 
 
 @dataclass

@@ -19,7 +19,7 @@ import json
 from dataclasses import dataclass
 
 import numpy as np
-from ..topics import HEAD_IMU
+from ...topics import HEAD_IMU
 
 MARK = "unmeasured"                       # custom_data key written by `atb-neck import`
 HEAD = HEAD_IMU
@@ -36,7 +36,7 @@ def pitch_effects() -> tuple:
     """The pitch joints and every registered effect that acts through them (``requires`` one:
     the frontal-flexion effects, a plugin's alike): what a record without the fore-aft drive,
     or without head x and pitch rate, cannot judge."""
-    from ..model.effects import REGISTRY
+    from ...model.effects import REGISTRY
     return PITCH_JOINTS + tuple(n for n, e in REGISTRY.items()
                                 if n not in PITCH_JOINTS and set(e.requires) & set(PITCH_JOINTS))
 

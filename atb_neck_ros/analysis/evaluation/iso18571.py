@@ -101,7 +101,7 @@ def _dtw_warp(x, y, window):
     the same path), else along anti-diagonals (vectorised NumPy, ~15 calls per diagonal:
     0.3-0.5 s a channel of 6 000 samples here)."""
     band = int(math.ceil(window * len(x))) - 1
-    from ..model.jit import compiled as compile_cached
+    from ...model.jit import compiled as compile_cached
     compiled = compile_cached(dtw_path, error_model="numpy")
     if compiled is not None:
         pi, pj = compiled(np.ascontiguousarray(x, float), np.ascontiguousarray(y, float), band)

@@ -32,7 +32,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 from scipy.signal import butter, filtfilt, lfilter, lfilter_zi
 
-from ..model.measurement import base_excited, response
+from ...model.measurement import base_excited, response
 from .fitting import bic
 from .signature import fit_mode, simulate_or_none
 

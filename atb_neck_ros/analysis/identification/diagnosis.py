@@ -37,19 +37,19 @@ import sys
 
 import numpy as np
 
-from ..errors import UserError
-from ..model.effects import REGISTRY
-from . import pool
+from ...errors import UserError
+from ...model.effects import REGISTRY
+from .. import pool
 from .alternatives import measurement_alternatives
 from .completeness import (consistent, drive_noise_responses, residual_stats, store_stats,
                            structured_channels)
 from .fitting import (Fit, bic, fit, jacobian, make_problem, mark_undetermined, refit_free,
                       unit_coordinates)
-from .profile import profile_sigma
+from .profile_likelihood import profile_sigma
 from .signature import residual_signature
-from .unmeasured import not_judged, sentence
-from .verdict import (CHANNEL_WORDS, SEPARATED, SIGNIFICANT, adjusted_dbic,  # noqa: F401
-                      completeness_answer, decide, lr_scale, unexplained, verdict_words)
+from ..evaluation.unmeasured import not_judged, sentence
+from .verdict import (CHANNEL_WORDS, SEPARATED, SIGNIFICANT, adjusted_dbic, completeness_answer,
+                      decide, lr_scale, unexplained, verdict_words)
 
 GREEDY_DEPTH = 3
 JOINT_NFEV = 12              # iterations of a joint refit (each a Jacobian of all its parameters)

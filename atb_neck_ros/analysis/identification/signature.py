@@ -35,9 +35,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..errors import UserError
-from ..model import build, simulate
-from ..model.measurement import base_excited, response
+from ...errors import UserError
+from ...model import build, simulate
+from ...model.measurement import base_excited, response
 
 EXPLAINS = 0.5            # a view "fits" when it explains most (≥ half) of the residual energy
 RESONANT_ZETA = 0.5 ** 0.5  # above 1/√2 a 2nd-order response has no resonant peak: a lag

@@ -27,8 +27,8 @@ import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from .. import __version__
-from ..errors import UserError
+from ... import __version__
+from ...errors import UserError
 
 TASKS = ("diagnose", "ladder", "fit", "compare")
 CACHE_FORMAT = "atb-neck batch/1"
@@ -61,8 +61,8 @@ def jobs(records, task: str, cfg, params=()) -> list:
     known helmet folded in. ``params``: what ``fit`` fits (default: every fitted parameter of
     the enabled effects). UserError for an unknown task or parameter, a missing bag or a
     repeated name."""
-    from .. import config as cfgmod
-    from ..model import subjects as subjmod
+    from ... import config as cfgmod
+    from ...model import subjects as subjmod
     if task not in TASKS:
         raise UserError(f"batch: unknown task {task!r} (tasks: {', '.join(TASKS)})")
     out, seen = [], set()
@@ -91,7 +91,7 @@ def jobs(records, task: str, cfg, params=()) -> list:
         raise UserError("batch: no records (give bag directories or subjects files)")
     if params:
         named_params(cfg.spec, params)              # a bad name fails before any record runs
-    from ..model.effects import plugins as plugin_loader
+    from ...model.effects import plugins as plugin_loader
     loaded = tuple(plugin_loader.SOURCES.values())  # --plugin, the config's, entry points
     return [replace(j, params=tuple(params), plugins=loaded, key=cache_key(j)) for j in out]
 
@@ -99,7 +99,7 @@ def jobs(records, task: str, cfg, params=()) -> list:
 def named_params(spec, keys) -> list:
     """(effect, Param) pairs of ``effects.<name>.<param>`` keys (the ``effects.`` prefix may be
     left out); UserError unless each names a parameter of an enabled effect."""
-    from ..model.effects import REGISTRY
+    from ...model.effects import REGISTRY
     out = []
     for key in keys:
         parts = key.replace("effects.", "", 1).split(".")
@@ -150,7 +150,7 @@ def code_stamp() -> str:
 
 
 def cache_key(job: Job) -> str:
-    from .. import config as cfgmod
+    from ... import config as cfgmod
     doc = {"format": CACHE_FORMAT, "code": code_stamp(), "task": job.task, "name": job.name,
            "bag": _bag_digest(job.bag), "subject": job.subject, "helmet": job.helmet,
            "params": list(job.params),
@@ -174,7 +174,7 @@ def _jsonable(o):
 
 def diagnose_doc(r, d) -> dict:
     """The diagnose JSON of a run and its diagnosis (`atb-neck diagnose --json`)."""
-    from .compare import compare
+    from ..evaluation.compare import compare
     c = compare(r)
     out = {"baseline": {"rms": {k: v["rms"] for k, v in c["channels"].items()},
                         "iso18571": {k: v["iso18571"] for k, v in c["channels"].items()}},
@@ -187,8 +187,8 @@ def diagnose_doc(r, d) -> dict:
 
 
 def _task_compare(r, job):
-    from .compare import compare
-    from .runs import summary
+    from ..evaluation.compare import compare
+    from ..evaluation.runs import summary
     c = compare(r)
     s = summary(r)
     row = {"head_fz_peak_G_gravity_removed": s["head_fz_peak"]["G_gravity_removed"],
@@ -202,7 +202,7 @@ def _task_compare(r, job):
 
 
 def _task_diagnose(r, job):
-    from .diagnosis import diagnose
+    from ..identification.diagnosis import diagnose
     doc = diagnose_doc(r, diagnose(r, workers=1))
     v, cands = doc["verdict"], doc.get("candidates") or []
     row = {"missing_effect": v["missing_effect"] or "", "confidence": v["confidence"],
@@ -215,7 +215,7 @@ def _task_diagnose(r, job):
 def _serial_ladder():
     """The ladder's diagnoses fit their candidates in-process: in a batch the records are
     the parallel axis, and a pool inside a pool worker (daemonic, as Dask's are) is refused."""
-    from . import diagnosis, ladder
+    from ..identification import diagnosis, ladder
     saved = ladder.diagnose
     ladder.diagnose = functools.partial(diagnosis.diagnose, workers=1)
     try:
@@ -225,7 +225,7 @@ def _serial_ladder():
 
 
 def _task_ladder(r, job):
-    from .ladder import ladder_doc
+    from ..identification.ladder import ladder_doc
     with _serial_ladder() as ladder:
         steps = ladder(r)
     doc = ladder_doc(steps)
@@ -237,7 +237,7 @@ def _task_ladder(r, job):
 
 
 def _task_fit(r, job):
-    from .fitting import fit, free_params, make_problem
+    from ..identification.fitting import fit, free_params, make_problem
     problem = make_problem(r)
     free = named_params(r.cfg.spec, job.params) if job.params else free_params(r.cfg.spec)
     f = fit(problem, r.cfg.spec, free, starts=3, probes=10, coarse=False)
@@ -263,9 +263,9 @@ def _task_predict(r, job):
     RMS error over the fit window and the head z peaks (G, gravity removed). The light
     comparison a population's leave-one-subject-out check runs many times."""
     import numpy as np
-    from ..model import G
-    from .channels import channels
-    from .fitting import WINDOW
+    from ...model import G
+    from ..evaluation.channels import channels
+    from ..identification.fitting import WINDOW
     ch = channels(r)["head_fz"]
     sel = (ch.t >= r.t_ref + WINDOW[0]) & (ch.t <= r.t_ref + WINDOW[1])
     err = ch.predicted[sel] - ch.measured[sel]
@@ -288,13 +288,13 @@ def run_record(job: Job) -> dict:
     """Run one job; never raises. Returns {name, key, task, status ("ok" | "failed"),
     error (one line or None), row (flat values for results.csv), result (the task's JSON),
     seconds (wall), cpu_seconds (this process's CPU: what a loaded machine does not inflate)}."""
-    from .runs import run
+    from ..evaluation.runs import run
     t0, c0 = time.perf_counter(), time.process_time()
     head = {"name": job.name, "key": job.key, "task": job.task, "bag": job.bag,
             "subject": job.subject, "helmet": job.helmet, "config": job.cfg.source}
     try:
         if job.plugins:                 # a fresh worker process knows only the built-ins
-            from ..model.effects import plugins as plugin_loader
+            from ...model.effects import plugins as plugin_loader
             plugin_loader.load_all(job.plugins)
         r = run(job.cfg, job.bag)
         result, row = RUNNERS[job.task](r, job)

@@ -22,7 +22,7 @@ QUIET_SAMPLES = 2000        # the last residuals before onset kept for the noise
 def residual_noise(t, residual, t_end) -> float:
     """Noise σ of a residual (predicted − measured) in its quiet segment before ``t_end``
     (onset or impact): docs/design.md §7.2's floor, by the estimator of
-    :func:`~atb_neck_ros.analysis.channels.noise_sigma` (first differences, robust)."""
+    :func:`~atb_neck_ros.analysis.evaluation.channels.noise_sigma` (first differences, robust)."""
     t = np.asarray(t, float)
     return noise_sigma(Channel("residual", "", t, np.asarray(residual, float), np.zeros_like(t)),
                        t_end, None)
@@ -95,7 +95,7 @@ class RunningError:
 
     def noise_floor(self):
         """Per channel, the noise σ of the residual in the quiet segment before onset (the
-        estimator of :func:`~atb_neck_ros.analysis.channels.noise_sigma`, ending 20 ms before
+        estimator of :func:`~atb_neck_ros.analysis.evaluation.channels.noise_sigma`, ending 20 ms before
         the first scored sample), or None where it is unknown: no quiet segment yet (a pass
         that began after onset) or a channel never measured. Fixed once scoring starts."""
         if self._floor is None and self._t_active is not None:

@@ -7,7 +7,7 @@ that goes back (the bag looped) or jumps by more than ``max_gap`` (the node rese
 equilibrium on both), or a live parameter change (the node rebuilds its model from the next
 drive sample and says so on ``/diagnostics``: ``model_changes``, ``model_since_stamp_ns``,
 ``model_change``, with ``effects`` naming the effects in force and ``onset_stamp_s`` the
-onset its model found). Each pass becomes a :class:`~atb_neck_ros.analysis.runs.Run` whose
+onset its model found). Each pass becomes a :class:`~atb_neck_ros.analysis.evaluation.runs.Run` whose
 model result *is* the recorded prediction, so ``compare`` and the report score it with the
 same code (channels, window, CFC filter, noise floor) as a run re-simulated from a config.
 
@@ -22,19 +22,19 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .. import bagio
-from .. import diagnostics as diag
-from ..config import SCALARS, Config
-from ..errors import UserError
-from ..model.simulator import FIELD, OUTPUT_FIELDS, Result
-from . import gaps as gapsmod
-from .compare import WINDOW, compare
-from .channels import channels
-from .filters import DEFAULT_CFC
-from .record_frame import head_pitch_of
-from .running_error import residual_noise
-from .runs import Run, injury_of
-from ..topics import HEAD_IMU, SEAT_IMU
+from ... import bagio
+from ... import diagnostics as diag
+from ...config import SCALARS, Config
+from ...errors import UserError
+from ...model.simulator import FIELD, OUTPUT_FIELDS, Result
+from . import stamp_gaps as gapsmod
+from ..evaluation.compare import WINDOW, compare
+from ..evaluation.channels import channels
+from ..evaluation.filters import DEFAULT_CFC
+from ..evaluation.record_frame import head_pitch_of
+from ..evaluation.running_error import residual_noise
+from ..evaluation.runs import Run, injury_of
+from ...topics import HEAD_IMU, SEAT_IMU
 
 HEAD = "/predicted/head/imu"
 JOINTS = "/predicted/neck/joint_states"
@@ -344,10 +344,10 @@ def passes(bag: bagio.Bag, window=WINDOW, tolerance: str | None = None,
 
 
 def recording_gaps(bag: bagio.Bag) -> dict:
-    """{topic: Gaps} of a recording read in recorded order (analysis.gaps.of_recording): the
+    """{topic: Gaps} of a recording read in recorded order (analysis.recordings.stamp_gaps.of_recording): the
     drive topic and when the node was up from its /diagnostics; the predicted topics checked
     are those recorded (or all, if the node ran and none was)."""
-    from ..messages import PREDICTED_TOPICS
+    from ...messages import PREDICTED_TOPICS
     stats = statuses(bag)
     stamps = {n: _ns(s.t) for n, s in bag.series.items() if len(s.t) == len(s.log_ns)
               and n != DIAGNOSTICS and (len(s.t) or n in PREDICTED_TOPICS)}

@@ -7,13 +7,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..model import G
-from .channels import channels, display
+from ...model import G
+from ..evaluation.channels import channels, display
 from .figure_html import png_img
-from .compare import compare
-from .diagnosis import diagnose, verdict_words
-from .numbers import explained_words
-from .filters import DEFAULT_CFC, cfc_filter
+from ..evaluation.compare import compare
+from ..identification.diagnosis import diagnose, verdict_words
+from .wording import explained_words
+from ..evaluation.filters import DEFAULT_CFC, cfc_filter
 from .report_motion import side_view_html
 from .report_record_frame import record_frame_html
 
@@ -125,7 +125,7 @@ def ranking_figure(d):
     """ΔBIC per candidate on a linear scale around the significance line (−10), clipped at
     ±RANK_CLIP with the value printed: a +5896 and a −2267 stay readable side by side."""
     import matplotlib.pyplot as plt
-    from .diagnosis import SIGNIFICANT
+    from ..identification.diagnosis import SIGNIFICANT
     c = d["candidates"][::-1]
     fig, ax = plt.subplots(figsize=(8, 0.4 * len(c) + 1.2))
     vals = [x["delta_bic"] for x in c]
@@ -162,7 +162,7 @@ def _candidates_table(d) -> str:
 
 def _config_lines(cfg) -> str:
     """The enabled effects' values of a config, rounded (4 significant digits) with units."""
-    from ..model.effects import REGISTRY
+    from ...model.effects import REGISTRY
     out = []
     for name, params in cfg.spec.effects.items():
         eff = REGISTRY[name]
@@ -176,7 +176,7 @@ def _plot_signature(d):
     """The residual left after the best chain (docs/design.md §7.3), per signature channel: its time
     history beside its amplitude spectrum, with both views' frequencies marked."""
     import matplotlib.pyplot as plt
-    from ..model import build, simulate
+    from ...model import build, simulate
     problem, sig = d["_problem"], d["residual_signature"]
     if not sig:
         return ""
@@ -263,7 +263,7 @@ def _table(cmp_):
 
 
 def field_criteria_html(s: dict) -> str:
-    """Brinkley DR/β and the injury risks of a summary (analysis.runs.field_criteria), with
+    """Brinkley DR/β and the injury risks of a summary (analysis.evaluation.runs.field_criteria), with
     the sources and what is unverified (injury/tolerances.yaml)."""
     parts = []
     b = s.get("brinkley")
@@ -297,8 +297,8 @@ def write_report(r, out, ladder: bool = False, progress=None, facts=None,
     """Write the HTML report of run ``r`` to ``out``; ``facts`` (a dict, if given) receives
     what it concluded: the verdict, the metrics' headline and any unmeasured axes;
     ``corridors`` {channel: Corridor}: a group's response corridors in the record-frame
-    section (analysis/corridors.py)."""
-    from .runs import summary
+    section (analysis/cohort/corridors.py)."""
+    from ..evaluation.runs import summary
     progress = progress or (lambda m: None)
     cmp_ = compare(r)
     s = summary(r)
@@ -354,8 +354,8 @@ def write_report(r, out, ladder: bool = False, progress=None, facts=None,
 
 def _ladder_html(r, first, progress) -> list:
     """The report's ladder section: the steps' errors over the floor, the chains tried and
-    each step's config (analysis/ladder.py), from the diagnosis already made (``first``)."""
-    from .ladder import ladder as run_ladder, step_lines
+    each step's config (analysis/identification/ladder.py), from the diagnosis already made (``first``)."""
+    from ..identification.ladder import ladder as run_ladder, step_lines
     parts = []
     steps = run_ladder(r, progress=progress, first=first)
     names = list(steps[0].get("rms_over_floor", {}))
@@ -417,8 +417,8 @@ def _ratio(v) -> str:
 def write_recording_report(passes, out, source, progress=None) -> Path:
     """Report of a recording from its own predicted/* topics, one section per pass (no config,
     so no diagnosis). Channel plots for the first complete pass of each model."""
-    from .recording import scores
-    from .runs import summary
+    from ..recordings.recording import scores
+    from ..evaluation.runs import summary
     rows = scores(passes, progress=progress)
     scored = [r for r in rows if r["compare"] is not None]
     ref = rows[0]["time_reference"]

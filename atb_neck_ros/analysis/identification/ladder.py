@@ -19,12 +19,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import UserError
-from ..model.effects import REGISTRY
-from .channels import channels
+from ...errors import UserError
+from ...model.effects import REGISTRY
+from ..evaluation.channels import channels
 from .diagnosis import SIGNIFICANT, diagnose
 from .fitting import WINDOW, bic
-from .runs import run as run_config
+from ..evaluation.runs import run as run_config
 
 BEAM = 2                 # first steps tried when the best one leaves the record incomplete
 
@@ -147,7 +147,7 @@ def ladder_doc(steps) -> dict:
     """The JSON of a ladder (`atb-neck ladder --json`, `batch ladder`): per step what was
     added, with what confidence and why, the errors (SI, and in noise floors), why it stopped,
     the chains tried and the last config's parameters."""
-    from .. import config as cfgmod
+    from ... import config as cfgmod
     return {"steps": [{"added": st["added"], "confidence": st["confidence"],
                        "reason": st.get("reason", ""), "rms": st["rms"],
                        "rms_over_floor": st["rms_over_floor"],
@@ -164,7 +164,7 @@ def step_lines(st) -> list:
     strongest correlations of that joint fit (|r| ≥ 0.8: the pairs one record cannot
     separate)."""
     from .diagnosis import refit_words
-    from .numbers import with_sigma
+    from ..reporting.wording import with_sigma
     d, name = st["diagnosis"], st["added"]
     c = next(c for c in d["candidates"] if c["effect"] == name)
     eff = REGISTRY[name]

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import UserError
-from . import record_frame
+from ...errors import UserError
+from ..evaluation import record_frame
 
 INSTALL = ("response corridors need the optional package arcgen-python (GPL-3.0): "
            "pip install 'atb_neck_ros[corridors]'")

@@ -14,12 +14,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..errors import UserError
-from ..model import ModelSpec, build, simulate
-from ..model.effects import REGISTRY
-from .channels import (channels, floor_of, noise_sigma, quiet_samples, quiet_segment,
-                       residual_floor)
-from ..topics import HEAD_IMU
+from ...errors import UserError
+from ...model import ModelSpec, build, simulate
+from ...model.effects import REGISTRY
+from ..evaluation.channels import (channels, floor_of, noise_sigma, quiet_samples, quiet_segment,
+                                   residual_floor)
+from ...topics import HEAD_IMU
 
 FIT_CHANNELS = ("head_fz", "head_fx", "head_rate")
 WINDOW = (-0.02, 0.30)          # s around the time reference scored by the fit
