@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import sys
@@ -10,6 +9,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..errors import UserError
+from ..jsondoc import dumps
 from . import format as fmt
 from . import options as opt
 
@@ -23,19 +23,6 @@ def _run(a, spec=None):
     if getattr(a, "refit", None):
         cfg = replace(cfg, refit=tuple(dict.fromkeys(cfg.refit + config.refit_list(a.refit))))
     return cfg, run(cfg, a.bag, spec=spec)
-
-
-def _jsonable(o):
-    import numpy as np              # here: the parser and --help import no numpy
-    if isinstance(o, dict):
-        return {k: _jsonable(v) for k, v in o.items() if not str(k).startswith("_")}
-    if isinstance(o, (list, tuple)):
-        return [_jsonable(v) for v in o]
-    if isinstance(o, (np.floating, np.integer)):
-        o = o.item()
-    if isinstance(o, float) and not np.isfinite(o):
-        return None                      # JSON has no NaN: a figure that does not exist
-    return o
 
 
 def _passes(a):
@@ -59,8 +46,7 @@ def _compare_recording(a) -> int:
     rows = scores(_passes(a), cfc=cfc,
                   progress=lambda m: print(f"compare: {m}", file=sys.stderr, flush=True))
     if a.json:
-        print(json.dumps(_jsonable({"recording": a.bag, "source": "predicted topics",
-                                    "passes": rows}), indent=2))
+        print(dumps({"recording": a.bag, "source": "predicted topics", "passes": rows}))
         return 0
     scored = [r for r in rows if r["compare"] is not None]
     first = (scored or rows)[0]["compare"] or {"window_ms": [0, 300], "channels": {}}
@@ -103,7 +89,7 @@ def cmd_compare(a) -> int:
     _, r = _run(a)
     c = compare(r, cfc=None if a.cfc == 0 else a.cfc)
     if a.json:
-        print(json.dumps(_jsonable(c), indent=2))
+        print(dumps(c))
         return 0
     print(f"compare {c['bag']} with {c['config']} (drive {c['drive_topic']}), time from "
           f"{c['time_reference']}, " + (f"CFC {c['filter']['sae_j211_cfc']:g}"
@@ -152,9 +138,8 @@ def _print_record_frame(rf) -> None:
 
 def cmd_diagnose(a) -> int:
     from .. import config
-    from ..analysis.cohort.batch import diagnose_doc
     from ..analysis.identification.diagnosis import diagnose, verdict_words
-    from ..analysis.reporting.wording import explained_words
+    from ..analysis.identification.results import diagnose_doc
     cfg, r = _run(a)
     d = diagnose(r)
     out = diagnose_doc(r, d)
@@ -164,8 +149,8 @@ def cmd_diagnose(a) -> int:
             print(f"diagnose: verdict {verdict_words(v)}, no effect to add; {a.write_config} "
                   "not written", file=sys.stderr)
         else:
-            f = d["_fits"][v["missing_effect"]]
-            base = d["_fits"]["baseline"]
+            f = d.fits[v["missing_effect"]]
+            base = d.fits["baseline"]
             if f.rss >= base.rss:
                 print("diagnose: the fit did not improve on the baseline; config not written",
                       file=sys.stderr)
@@ -175,18 +160,10 @@ def cmd_diagnose(a) -> int:
                                    f"diagnose on {a.bag} (confidence {v['confidence']})")
                 print(f"diagnose: wrote {a.write_config}", file=sys.stderr)
     if a.json:
-        print(json.dumps(_jsonable(out), indent=2))
+        print(dumps(out))
     else:
-        v = out["verdict"]
-        print(f"verdict: {verdict_words(v)}: {v.get('reason', '')}")
-        for c_ in out["candidates"]:
-            print(f"  {c_['effect']:24s} ΔBIC {c_['delta_bic']:10.1f}  explained "
-                  f"{explained_words(c_['explained_fraction'])}  residual "
-                  f"{c_['residual_rms_over_noise']:.2f}× noise")
-        print("ΔBIC: change of the Bayesian information criterion against the config as "
-              "given (≤ −10: significant; lower is better); explained: share of the config's "
-              "residual energy the fit removes; residual: RMS in units of the noise floor")
-        _print_signature(out["residual_signature"], v.get("greedy_chain") or [])
+        print(d.summary())
+        _print_signature(d["residual_signature"], d["verdict"].get("greedy_chain") or [])
     return 0
 
 
@@ -236,10 +213,10 @@ def cmd_fit(a) -> int:
           + ("" if f.success else f" (did not converge: {f.message})"), file=text)
     doc = fit_doc(a, cfg, f, free)
     if getattr(a, "json_out", None):
-        Path(a.json_out).write_text(json.dumps(doc, indent=2) + "\n")
+        Path(a.json_out).write_text(dumps(doc) + "\n")
         print(f"fit: wrote {a.json_out}", file=sys.stderr)
     if getattr(a, "json", False):
-        print(json.dumps(doc, indent=2))
+        print(dumps(doc))
     if not improved or not f.success:
         print("fit: no improvement or no convergence; keeping the original config",
               file=sys.stderr)
@@ -307,8 +284,8 @@ def cmd_report(a) -> int:
                                progress=lambda m: print(f"report: {m}", file=sys.stderr))
         print(f"report: wrote {a.output}", file=sys.stderr)
         if a.json:
-            print(json.dumps({"output": str(a.output), "recording": str(a.bag),
-                              "source": "predicted topics", "passes": len(ps)}, indent=2))
+            print(dumps({"output": str(a.output), "recording": str(a.bag),
+                         "source": "predicted topics", "passes": len(ps)}))
         return 0
     cfg, r = _run(a)
     facts = {}
@@ -321,8 +298,8 @@ def cmd_report(a) -> int:
               f"{p * 100:3.0f} % of the window's samples", file=sys.stderr)
     print(f"report: wrote {a.output}", file=sys.stderr)
     if a.json:
-        print(json.dumps(_jsonable({"output": str(a.output), "bag": str(a.bag),
-                                    "config": cfg.source, **facts}), indent=2))
+        print(dumps({"output": str(a.output), "bag": str(a.bag), "config": cfg.source,
+                     **facts}))
     return 0
 
 
@@ -358,7 +335,7 @@ def cmd_ladder(a) -> int:
     steps = ladder(r, progress=lambda m: print(f"ladder: {m}", file=sys.stderr, flush=True))
     _write_ladder_config(a, cfg, r, steps)
     if a.json:
-        print(json.dumps(_jsonable(ladder_doc(steps)), indent=2))
+        print(dumps(ladder_doc(steps)))
         return 0
     for k, st in enumerate(steps):
         z, u = display("head_fz", st["rms"]["head_fz"])

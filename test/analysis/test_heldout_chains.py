@@ -119,7 +119,7 @@ def _final_z(steps, effects):
     cand = next(c for c in d["candidates"] if c["effect"] == name)
     sigma = {f"effects.{name}.{k}": v for k, v in cand["uncertainty"].items()}
     sigma.update({m["param"]: m["sigma"] for m in cand["refit"]})
-    f = d["_fits"][name]
+    f = d.fits[name]
     cols = {f"effects.{n}.{p.name}": np.linalg.norm(f.jac[:, i])
             for i, (n, p) in enumerate(f.free)}
     final = steps[-1]["config"].spec.effects

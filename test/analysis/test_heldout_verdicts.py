@@ -106,7 +106,7 @@ def _z_scores(d, truth):
     of the diagnosis. Parameters the record cannot determine are left out: with the pitch
     joints locked a head-borne mass's offset dx, dz changes nothing (σ → ∞ there)."""
     cand = next(c for c in d["candidates"] if c["effect"] == truth["effect"])
-    f = d["_fits"][truth["effect"]]
+    f = d.fits[truth["effect"]]
     cols = {p.name: np.linalg.norm(f.jac[:, i]) for i, (n, p) in enumerate(f.free)}
     out = []
     for k, v in truth["params"].items():

@@ -117,12 +117,13 @@ def test_consistent_residual_has_an_empty_signature():
 
 
 def test_report_shows_the_residual_spectrum_beside_its_time_history():
+    from atb_neck_ros.analysis.identification.results import Diagnosis
     from atb_neck_ros.analysis.reporting.report import _plot_signature
     cfg = _seat_cfg()
     problem = make_problem(run(cfg, MOUNTS / "hidden_mount_40"))
     sig = residual_signature(problem, cfg.spec, structured_channels(problem, cfg.spec))
-    html = _plot_signature({"_problem": problem, "_chain_spec": cfg.spec,
-                            "residual_signature": sig})
+    html = _plot_signature(Diagnosis({"residual_signature": sig}, fits={}, problem=problem,
+                                     chain_spec=cfg.spec))
     assert html.count("<img") == len(sig) >= 1 and "hint rests on: transfer" in html
-    assert _plot_signature({"_problem": problem, "_chain_spec": cfg.spec,
-                            "residual_signature": []}) == ""
+    assert _plot_signature(Diagnosis({"residual_signature": []}, fits={}, problem=problem,
+                                     chain_spec=cfg.spec)) == ""

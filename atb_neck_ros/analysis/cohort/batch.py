@@ -18,10 +18,8 @@ from __future__ import annotations
 
 import contextlib
 import csv
-import functools
 import hashlib
 import json
-import math
 import os
 import time
 from dataclasses import dataclass, replace
@@ -29,6 +27,7 @@ from pathlib import Path
 
 from ... import __version__
 from ...errors import UserError
+from ...jsondoc import plain
 
 TASKS = ("diagnose", "ladder", "fit", "compare")
 CACHE_FORMAT = "atb-neck batch/1"
@@ -159,33 +158,6 @@ def cache_key(job: Job) -> str:
 
 
 # -- one record ---------------------------------------------------------------------------
-def _jsonable(o):
-    import numpy as np          # here: `atb-neck --help` imports this module for TASKS
-    if isinstance(o, dict):
-        return {str(k): _jsonable(v) for k, v in o.items() if not str(k).startswith("_")}
-    if isinstance(o, (list, tuple)):
-        return [_jsonable(v) for v in o]
-    if isinstance(o, (np.floating, np.integer, np.bool_)):
-        return o.item()
-    if isinstance(o, float) and not math.isfinite(o):
-        return None
-    return o
-
-
-def diagnose_doc(r, d) -> dict:
-    """The diagnose JSON of a run and its diagnosis (`atb-neck diagnose --json`)."""
-    from ..evaluation.compare import compare
-    c = compare(r)
-    out = {"baseline": {"rms": {k: v["rms"] for k, v in c["channels"].items()},
-                        "iso18571": {k: v["iso18571"] for k, v in c["channels"].items()}},
-           "failure_windows": [{k: w[k] for k in ("channel", "t_start", "t_end")}
-                               for w in c["failure_windows"]],
-           **{k: v for k, v in d.items() if not k.startswith("_")}}
-    if r.reconstruction:
-        out["provenance"] = r.reconstruction
-    return out
-
-
 def _task_compare(r, job):
     from ..evaluation.compare import compare
     from ..evaluation.runs import summary
@@ -203,6 +175,7 @@ def _task_compare(r, job):
 
 def _task_diagnose(r, job):
     from ..identification.diagnosis import diagnose
+    from ..identification.results import diagnose_doc
     doc = diagnose_doc(r, diagnose(r, workers=1))
     v, cands = doc["verdict"], doc.get("candidates") or []
     row = {"missing_effect": v["missing_effect"] or "", "confidence": v["confidence"],
@@ -211,23 +184,11 @@ def _task_diagnose(r, job):
     return doc, row
 
 
-@contextlib.contextmanager
-def _serial_ladder():
-    """The ladder's diagnoses fit their candidates in-process: in a batch the records are
-    the parallel axis, and a pool inside a pool worker (daemonic, as Dask's are) is refused."""
-    from ..identification import diagnosis, ladder
-    saved = ladder.diagnose
-    ladder.diagnose = functools.partial(diagnosis.diagnose, workers=1)
-    try:
-        yield ladder.ladder
-    finally:
-        ladder.diagnose = saved
-
-
 def _task_ladder(r, job):
-    from ..identification.ladder import ladder_doc
-    with _serial_ladder() as ladder:
-        steps = ladder(r)
+    from ..identification.ladder import ladder, ladder_doc
+    # the diagnoses in-process: the records are the parallel axis, and a pool inside a pool
+    # worker (daemonic, as Dask's are) is refused
+    steps = ladder(r, workers=1)
     doc = ladder_doc(steps)
     row = {"added": " + ".join(st["added"] for st in steps[1:]),
            "steps": len(steps) - 1,
@@ -298,8 +259,8 @@ def run_record(job: Job) -> dict:
             plugin_loader.load_all(job.plugins)
         r = run(job.cfg, job.bag)
         result, row = RUNNERS[job.task](r, job)
-        out = {**head, "status": "ok", "error": None, "row": _jsonable(row),
-               "result": _jsonable(result)}
+        out = {**head, "status": "ok", "error": None, "row": plain(row),
+               "result": plain(result)}
         if r.reconstruction:
             out["provenance"] = r.reconstruction
     except Exception as e:           # noqa: BLE001 - one record's failure is its result

@@ -46,6 +46,7 @@ from .completeness import (consistent, drive_noise_responses, residual_stats, st
 from .fitting import (Fit, bic, fit, jacobian, make_problem, mark_undetermined, refit_free,
                       unit_coordinates)
 from .profile_likelihood import profile_sigma
+from .results import Diagnosis
 from .signature import residual_signature
 from ..evaluation.unmeasured import not_judged, sentence
 from .verdict import (CHANNEL_WORDS, SEPARATED, SIGNIFICANT, adjusted_dbic, completeness_answer,
@@ -197,9 +198,10 @@ def _fit_all(problem, base_spec, names, workers, progress, refit=(), with_stats=
     return collect(map(_fit_candidate, jobs))
 
 
-def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
-    """Diagnose the config of ``run`` against its bag. Returns the docs/design.md §6 JSON object plus
-    ``_fits`` (internal, for --write-config and reports).
+def diagnose(run, workers: int | None = None, progress=None, refit=()) -> Diagnosis:
+    """Diagnose the config of ``run`` against its bag: a :class:`~.results.Diagnosis`, the
+    docs/design.md §6 JSON object with the fits, the fitting problem and the chain's end spec
+    as attributes (for --write-config, the ladder and the report).
 
     ``refit``: effects of the config whose parameters are re-estimated jointly with every
     candidate (the ladder passes the effects it added itself; the user's own config values
@@ -239,7 +241,7 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
     cands = [_candidate(name, f, base, problem, rob[name], dbic[name]) for name, f in ranked]
     progress("rivals outside the library: sensor mount, clock offset, DAQ filter")
     alts = _rivals(problem, base)
-    verdict = _verdict(problem, base, ranked, rob, workers, progress, tuple(refit), alts)
+    verdict, end = _verdict(problem, base, ranked, rob, workers, progress, tuple(refit), alts)
     if gaps:
         _verdict_without(verdict, gaps, blind)
     verdict["complete"], verdict["complete_reason"] = completeness_answer(verdict)
@@ -251,13 +253,12 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
         verdict["refit_moved"] = moved
         verdict["reason"] += "; the joint refit moved " + ", ".join(refit_words(moved))
     # what the residual left after the best chain looks like (docs/design.md §7.3)
-    end = verdict.pop("_chain_fit", base)
     progress("residual signature")
     # the verdict already judged the chain's end channel by channel: reuse those tests
     judged = verdict.get("completeness", {}).get("by_channel")
     signature = residual_signature(problem, end.spec,
                                    structured_channels(problem, end.spec, judged), baseline=spec)
-    return {
+    return Diagnosis({
         "noise": {k: float(v) for k, v in problem.noise.items()},
         "residual_noise": {k: fl.sigma for k, fl in problem.floors.items()},
         "residual_noise_dof": {k: fl.dof for k, fl in problem.floors.items()},
@@ -269,10 +270,8 @@ def diagnose(run, workers: int | None = None, progress=None, refit=()) -> dict:
                              "delta_bic_white": float(a["bic"] - base.bic)} for a in alts],
         "verdict": verdict,
         "residual_signature": signature,
-        "_fits": {"baseline": base, **{n: f for n, f in ranked}},
-        "_problem": problem,
-        "_chain_spec": end.spec,
-    }
+    }, fits={"baseline": base, **{n: f for n, f in ranked}}, problem=problem,
+        chain_spec=end.spec)
 
 
 def _polish_best_two(problem, fits) -> None:
@@ -397,9 +396,10 @@ def _verdict_without(verdict, gaps, blind) -> None:
 
 
 def _verdict(problem, base, ranked, rob, workers, progress, refit=(), alts=()):
-    """The first answer (`verdict.decide`) after the greedy chain that follows the best
-    candidate (`_greedy_chain`); `none` or a null ``missing_effect`` when none is
-    significant (on the noise's scale: the misfit's only ever shrinks the evidence)."""
+    """(verdict, the fit at the chain's end): the first answer (`verdict.decide`) after the
+    greedy chain that follows the best candidate (`_greedy_chain`); `none` or a null
+    ``missing_effect`` (and the baseline as the end) when none is significant (on the
+    noise's scale: the misfit's only ever shrinks the evidence)."""
     best_name, best = ranked[0]
     d_best = adjusted_dbic(best.bic - base.bic, best.k - base.k, best.n,
                            rob[best_name]["lr_scale"])
@@ -411,14 +411,14 @@ def _verdict(problem, base, ranked, rob, workers, progress, refit=(), alts=()):
             # `none` only here: the model as given explains the data
             return {"missing_effect": None, "confidence": "none",
                     "reason": why + "; the model already fits to the noise",
-                    "completeness": {"chain": [], "by_channel": st, "consistent": True}}
+                    "completeness": {"chain": [], "by_channel": st, "consistent": True}}, base
         return {"missing_effect": None, "confidence": "ambiguous",
                 "reason": f"no library effect explains the remaining residual: "
                           f"{unexplained(st)}; {why}; see residual_signature",
-                "completeness": {"chain": [], "by_channel": st, "consistent": False}}
+                "completeness": {"chain": [], "by_channel": st, "consistent": False}}, base
     chain_end = _greedy_chain(problem, ranked, workers, progress, refit)
     measurement = REGISTRY[best_name].measurement is not None
-    return decide(problem, base, ranked, rob, alts, measurement, chain_end)
+    return decide(problem, base, ranked, rob, alts, measurement, chain_end), chain_end[2]
 
 
 def _greedy_chain(problem, ranked, workers, progress, refit):

@@ -60,7 +60,7 @@ def _step(cfg, f, name, confidence, reason, r0, d):
                  "rms": _rms(cur), "total_rms_over_noise": f.rms, "diagnosis": d}
 
 
-def _climb(r0, steps, max_steps, progress, first=None):
+def _climb(r0, steps, max_steps, progress, first=None, workers=None):
     """Go on from the last of ``steps`` (its run is rebuilt from its config) until the
     diagnosis names nothing or ``max_steps`` additions; returns the steps."""
     cfg = steps[-1]["config"]
@@ -71,7 +71,7 @@ def _climb(r0, steps, max_steps, progress, first=None):
         try:
             added = [st["added"] for st in steps[1:]]
             d = first if (k == 1 and first is not None) else \
-                diagnose(cur, progress=lambda m: progress("  " + m), refit=added)
+                diagnose(cur, workers, progress=lambda m: progress("  " + m), refit=added)
         except UserError as e:               # "nothing left to test" ends the ladder
             steps[-1]["stop"] = str(e)
             break
@@ -87,7 +87,7 @@ def _climb(r0, steps, max_steps, progress, first=None):
             steps[-1]["stop_confidence"] = v["confidence"]
             steps[-1]["stop_diagnosis"] = d
             break
-        f = d["_fits"][v["missing_effect"]]      # fitted jointly with the earlier additions
+        f = d.fits[v["missing_effect"]]      # fitted jointly with the earlier additions
         cur, st = _step(cfg, f, v["missing_effect"], v["confidence"], v.get("reason", ""),
                         r0, d)
         cfg = st["config"]
@@ -103,17 +103,19 @@ def chain_bic(steps, problem) -> float:
     return float(bic(float(r @ r), problem.n, k))
 
 
-def ladder(r0, max_steps: int = 5, progress=None, first=None, beam: int = BEAM):
+def ladder(r0, max_steps: int = 5, progress=None, first=None, beam: int = BEAM,
+           workers: int | None = None):
     """Steps [{config, added, confidence, reason, rms (per channel, SI), total_rms_over_noise
     (all scored channels, noise-whitened: what the fits minimise), noise, residual_noise,
     rms_over_floor, combined_over_floor (see `over_floor`)}], baseline first; the last step
     carries ``stop`` (why the ladder ended) and the first ``chains`` (every chain tried, see
     the module docstring). ``first``: a diagnosis of ``r0`` already made (the report's),
-    reused for step 1."""
+    reused for step 1; ``workers``: the diagnoses' (1: in this process, as a batch worker
+    whose records are the parallel axis)."""
     progress = progress or (lambda m: None)
     base = {"config": r0.cfg, "added": None, "confidence": None, "reason": "baseline",
             "rms": _rms(r0)}
-    best = _climb(r0, [base], max_steps, progress, first)
+    best = _climb(r0, [base], max_steps, progress, first, workers)
     d0 = best[0].get("diagnosis")
     tried = [best]
     if d0 is not None and len(best) > 1 and beam > 1 and \
@@ -124,14 +126,14 @@ def ladder(r0, max_steps: int = 5, progress=None, first=None, beam: int = BEAM):
                 break
             progress(f"ladder: {named} first left the record incomplete; trying "
                      f"{c['effect']} first")
-            f = d0["_fits"][c["effect"]]
+            f = d0.fits[c["effect"]]
             _, st = _step(r0.cfg, f, c["effect"], "ambiguous",
                           f"tried first in place of {named} (runner-up, ΔBIC "
                           f"{c['delta_bic']:.1f})", r0, d0)
             head = {k: v for k, v in best[0].items()
                     if k not in ("stop", "stop_confidence", "stop_diagnosis")}
-            tried.append(_climb(r0, [head, st], max_steps, progress))
-    problem = d0["_problem"] if d0 is not None else None
+            tried.append(_climb(r0, [head, st], max_steps, progress, workers=workers))
+    problem = d0.problem if d0 is not None else None
     scores = [chain_bic(c, problem) if problem is not None else 0.0 for c in tried]
     steps = tried[int(np.argmin(scores))]
     for c in tried:

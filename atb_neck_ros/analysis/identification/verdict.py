@@ -225,7 +225,7 @@ def decide(problem, base, ranked, rob, alts, measurement, chain_end) -> dict:
     failures += chain_failures(problem, base, best, steps, complete)
     completeness = {"chain": chain, "by_channel": st, "consistent": bool(complete)}
     out = {"missing_effect": best_name, "greedy_chain": chain, "completeness": completeness,
-           "_chain_fit": cur, "evidence_scale": c[best_name],
+           "evidence_scale": c[best_name],
            "evidence_scale_kind": "noise" if complete else "misfit"}
     if failures:
         return {**out, "confidence": "ambiguous", "reason": "; ".join(failures)}

@@ -177,10 +177,10 @@ def _plot_signature(d):
     history beside its amplitude spectrum, with both views' frequencies marked."""
     import matplotlib.pyplot as plt
     from ...model import build, simulate
-    problem, sig = d["_problem"], d["residual_signature"]
+    problem, sig = d.problem, d["residual_signature"]
     if not sig:
         return ""
-    res = simulate(build(d["_chain_spec"]), problem.t, problem.f, pitch_rate=problem.w)
+    res = simulate(build(d.chain_spec), problem.t, problem.f, pitch_rate=problem.w)
     t_on = res.t_on if res.t_on is not None else problem.t_ref
     chans = {c[0]: c for c in problem.chans}
     imgs = []
