@@ -29,6 +29,9 @@ import traceback
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+# the suite's own command-line options (test/conftest.py: pytest_addoption), set when pytest
+# configures, before any test module is collected: {"heldout_grid": "quick" | "full"}
+OPTIONS = {"heldout_grid": "quick"}
 
 
 def _stream():

@@ -23,7 +23,15 @@ def slip_effects():
     return {k: dict(v) for k, v in SLIP.items()}
 
 
+def pytest_addoption(parser):
+    parser.addoption("--heldout-grid", choices=("quick", "full"), default="quick",
+                     help="the held-out grids of test/analysis/test_heldout_*.py: quick (CI, "
+                          "the default) or full (every case of docs/diagnosis.md's grids)")
+
+
 def pytest_configure(config):
+    from test import atb
+    atb.OPTIONS["heldout_grid"] = config.getoption("--heldout-grid")
     config.addinivalue_line("markers", "readme(command, ...): the documented command(s) this "
                             "test runs in the form README.md or docs/ shows (test/docs.py)")
     config.addinivalue_line("markers", "quotes(heading, ...): the docs section(s) whose quoted "

@@ -15,13 +15,12 @@ the fitted values of the final chain (its last joint refit) lie within 2σ of th
 binomial rate honest σ give. Over every diagnosis made here, ``none`` is never said while the
 residual fails completeness.
 
-`ATB_HELDOUT_GRID=quick` (default) runs one record per family, each its own seed (11–17);
-`full` the whole factorial at drive/head σ ½, 1 and 2, twice, each record its own seed
+`--heldout-grid quick` (pytest's option, the default) runs one record per family, each its own
+seed (11–17); `full` the whole factorial at drive/head σ ½, 1 and 2, twice, each record its own seed
 (101, 102, …). Seeds were chosen before the runs, not after. Only the assertions read the
 truths.
 """
 
-import os
 from dataclasses import replace
 from pathlib import Path
 
@@ -39,7 +38,7 @@ from test import atb as shared
 from . import heldout
 
 ROOT = Path(__file__).resolve().parents[2]
-GRID = os.environ.get("ATB_HELDOUT_GRID", "quick")
+GRID = shared.OPTIONS["heldout_grid"]          # ./scripts/test --heldout-grid full
 HEAD = {"S1": 150.0, "V1": 1.5}                    # the single head-pitch case's joint
 SOFT_HEAD = {"S1": 60.0, "V1": 1.0}                # a soft head: the joint bends most alone
 NECK = {"S1": 400.0, "V1": 2.0}

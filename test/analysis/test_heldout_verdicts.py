@@ -6,12 +6,11 @@ noise on every sensor with the drive's σ varied independently of the head's (0 
 - weak physics outside the library (a head-IMU mount resonance with a baseline residual ~1.5-2×
   the noise floor; a clock offset of 1-5 ms between seat and head IMUs) -> never ``high``.
 
-The grid is `ATB_HELDOUT_GRID=quick` (default: every effect once, every drive/head noise ratio
-used twice, a few minutes) or `full` (every effect at every ratio, two seeds each). Seeds are
-fixed. Only the assertions read the truths.
+The grid is `--heldout-grid quick` (pytest's option; default: every effect once, every
+drive/head noise ratio used twice, a few minutes) or `full` (every effect at every ratio, two
+seeds each). Seeds are fixed. Only the assertions read the truths.
 """
 
-import os
 from dataclasses import replace
 from pathlib import Path
 
@@ -29,7 +28,7 @@ from . import heldout
 
 ROOT = Path(__file__).resolve().parents[2]
 L7_SLIP = ROOT / "config" / "l7_slip.yaml"
-GRID = os.environ.get("ATB_HELDOUT_GRID", "quick")
+GRID = shared.OPTIONS["heldout_grid"]          # ./scripts/test --heldout-grid full
 CASES = {c[0]: c for c in heldout.CASES}
 LIBRARY = [c[0] for c in heldout.CASES if c[1]]
 
