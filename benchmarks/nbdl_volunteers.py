@@ -202,12 +202,15 @@ def corridors_of(recs) -> dict | None:
     when the optional arcgen-python is not installed."""
     from concurrent.futures import ProcessPoolExecutor
 
+    from atb_neck_ros import cache
     from atb_neck_ros.analysis.cohort import corridors
     from atb_neck_ros.errors import UserError
     try:
         with ProcessPoolExecutor(min(4, os.cpu_count() or 1)) as pool:   # one channel each
             return corridors.record_corridors([(r.mt - r.mt[0], r.meas) for r in recs],
-                                              map_=pool.map)
+                                              map_=pool.map, memo=cache.memo(
+                                                  "corridors", corridors,
+                                                  dists=corridors.DEPENDS))
     except UserError as e:
         print(f"note: no corridors in the figure: {e}", file=sys.stderr)
         return None

@@ -1,3 +1,8 @@
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -30,12 +35,25 @@ def pytest_addoption(parser):
 
 
 def pytest_configure(config):
-    from test import atb
-    atb.OPTIONS["heldout_grid"] = config.getoption("--heldout-grid")
     config.addinivalue_line("markers", "readme(command, ...): the documented command(s) this "
                             "test runs in the form README.md or docs/ shows (test/docs.py)")
     config.addinivalue_line("markers", "quotes(heading, ...): the docs section(s) whose quoted "
                             "output this test compares with a run (test/docs.py)")
+    from test import atb
+    atb.OPTIONS["heldout_grid"] = config.getoption("--heldout-grid")
+    # results cached by content (atb_neck_ros/cache.py) go to one directory per test run,
+    # shared by its xdist workers and the commands they spawn: a run neither reads entries a
+    # user's commands or an earlier run made, nor leaves any in the user's cache
+    if not hasattr(config, "workerinput"):           # the controller; workers inherit it
+        os.environ["ATB_NECK_CACHE_DIR"] = str(Path(tempfile.gettempdir()) /
+                                               f"atb_neck_test_cache_{os.getpid()}")
+
+
+def pytest_unconfigure(config):
+    if not hasattr(config, "workerinput"):           # the controller, after every worker
+        run = os.environ.get("ATB_NECK_CACHE_DIR", "")
+        if Path(run).name.startswith("atb_neck_test_cache_"):
+            shutil.rmtree(run, ignore_errors=True)
 
 
 # Modules whose tests take the longest (seconds over the module, CI's --durations on a fresh

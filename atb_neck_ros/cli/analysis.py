@@ -324,8 +324,11 @@ def _corridors(bags, cfg, r) -> dict:
     print(f"report: corridors of {len(recs)} records (ARCGen arc-length corridors, ±1 SD, "
           f"{lo:.0f}–{hi:.0f} ms from each record's zero)", file=sys.stderr, flush=True)
     from concurrent.futures import ProcessPoolExecutor
+
+    from .. import cache
     with ProcessPoolExecutor(min(4, os.cpu_count() or 1)) as pool:   # one channel each
-        return corridors.record_corridors(recs, map_=pool.map)
+        return corridors.record_corridors(recs, map_=pool.map, memo=cache.memo(
+            "corridors", corridors, dists=corridors.DEPENDS))
 
 
 def cmd_ladder(a) -> int:

@@ -26,6 +26,7 @@ import numpy as np
 from ...errors import UserError
 from ..evaluation import record_frame
 
+DEPENDS = ("arcgen-python",)       # what a corridor depends on besides its inputs and this code
 INSTALL = ("response corridors need the optional package arcgen-python (GPL-3.0): "
            "pip install 'atb_neck_ros[corridors]'")
 
@@ -126,15 +127,22 @@ def windowed(t, y, window=record_frame.WINDOW):
 
 def _channel(args) -> Corridor:
     curves, name, unit, k_sd = args
-    return corridor(curves, name, unit, k_sd)
+    # no registration: the records share the sled's time zero, so their time axes already
+    # agree, and warping them (two control points) cost 14-68 s a channel against 8-16 s
+    return corridor(curves, name, unit, k_sd, warp_points=0)
 
 
 def record_corridors(records, window=record_frame.WINDOW, k_sd: float = 1.0,
-                     map_=map) -> dict:
+                     map_=map, memo=None) -> dict:
     """{channel: Corridor} of the four record-frame channels (``record_frame.CHANNELS``)
     over ``window`` of each record. ``records``: [(t s, {channel: values})], each the
     measured curves of one record (:func:`record_frame.measured_curves`), t from its zero
-    (its first sample). ``map_``: how the four are computed (e.g. a process pool's map)."""
+    (its first sample). ``map_``: how the four are computed (e.g. a process pool's map);
+    ``memo``: ``(parts, compute) -> value``, a cache by content the caller provides
+    (``atb_neck_ros.cache.memo("corridors", corridors, dists=corridors.DEPENDS)``)."""
+    if memo is not None:
+        return memo((window, k_sd, records),
+                    lambda: record_corridors(records, window, k_sd, map_))
     tasks = [([windowed(t, c[name], window) for t, c in records], name, unit, k_sd)
              for name, unit in record_frame.CHANNELS.items()]
     return {task[1]: c for task, c in zip(tasks, map_(_channel, tasks))}
