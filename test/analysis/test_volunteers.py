@@ -6,13 +6,14 @@ these files did (medians 0.88, 0.85, 0.82, 0.92 on the four channels), and a nec
 beats the thesis's locked one on every channel."""
 
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 from test import docs
+
+from .seven import imported
 
 ROOT = Path(__file__).resolve().parents[2]
 ATB = [sys.executable, "-m", "atb_neck_ros.cli"]
@@ -77,18 +78,10 @@ def test_the_loop_on_seven_volunteers(tmp_path):
 
 @pytest.mark.readme("atb-neck population --subjects config/subjects/nbdl.yaml")
 @pytest.mark.quotes("The typical volunteer: a population of the seven")
-def test_population_of_the_seven_as_written(tmp_path):
-    """The seven imported where the subjects file expects them, then the documented command,
-    run from a copy of the repository's config folder."""
-    shutil.copytree(ROOT / "config", tmp_path / "config")
-    [imp] = docs.section_commands("Import them as they are")
-    for csv in sorted((ROOT / "data" / "nbdl" / "15g").glob("*.csv")):
-        test = csv.stem.rsplit("_", 1)[1]
-        args = imp.replace("data/nbdl/15g/nbdl_15g_1635.csv", str(csv)).replace(
-            "out/nbdl/1635", f"out/nbdl/{test}").split()[1:]
-        p = subprocess.run(ATB + args, cwd=tmp_path, capture_output=True, text=True,
-                           timeout=300)
-        assert p.returncode == 0, p.stderr[-2000:]
+def test_population_of_the_seven_as_written(tmp_path_factory):
+    """The seven imported where the subjects file expects them (test/analysis/seven.py), then
+    the documented command, run from a copy of the repository's config folder."""
+    tmp_path = imported(tmp_path_factory)
     [cmd] = docs.section_commands("The typical volunteer: a population of the seven")
     p = subprocess.run(ATB + cmd.split()[1:], cwd=tmp_path, capture_output=True, text=True,
                        timeout=900)

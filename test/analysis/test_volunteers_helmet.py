@@ -6,7 +6,6 @@ from the bags), and every curve's comparison in population_envelope.json says wh
 model's limit lies and in which units, with the third party's digitisation named."""
 
 import json
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -14,6 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from test import docs
+
+from .seven import imported
 
 ROOT = Path(__file__).resolve().parents[2]
 ATB = [sys.executable, "-m", "atb_neck_ros.cli"]
@@ -31,14 +32,7 @@ def _run(cwd, cmd, timeout=900):
 @pytest.fixture(scope="module")
 def seven(tmp_path_factory):
     """A directory with config/ and the seven imported into out/nbdl/ (docs' import line)."""
-    here = tmp_path_factory.mktemp("volunteers")
-    shutil.copytree(ROOT / "config", here / "config")
-    [imp] = docs.section_commands("Import them as they are")
-    for csv in sorted((ROOT / "data" / "nbdl" / "15g").glob("*.csv")):
-        test = csv.stem.rsplit("_", 1)[1]
-        _run(here, imp.replace("data/nbdl/15g/nbdl_15g_1635.csv", str(csv))
-             .replace("out/nbdl/1635", f"out/nbdl/{test}"), timeout=300)
-    return here
+    return imported(tmp_path_factory)
 
 
 @pytest.mark.readme("atb-neck report out/nbdl/1635 --config config/nbdl_typical.yaml -o out/nbdl_1635.html --corridors")
