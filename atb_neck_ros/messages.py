@@ -4,12 +4,12 @@ The bag writer (rosbags types) and the node (rclpy types) both fill their messag
 :func:`predicted_fields`, so a recorded ``atb-neck simulate`` bag and the live topics agree.
 """
 
-import math
 from itertools import chain
 from struct import Struct
 
 import numpy as np
 
+from .model.chain import pitch_quaternion
 from .model.effects.base import COORDINATE_NAMES
 from .model.simulator import FIELD
 from .topics import CHEST_IMU, CHEST_POSITION, HEAD_IMU, HEAD_POSITION, SEAT_IMU
@@ -41,12 +41,9 @@ def predicted_fields(row, margin=(0.0, 0.0, 0.0, 0.0, 0.0)):
     ``row`` may also be the columns of many rows (``data.T``, with ``margin`` likewise): the
     values are then arrays (constants stay scalars), as the bag writer uses it.
     """
-    phi = row[_F["head_pitch"]]
-    half = 0.5 * phi
-    sin, cos = (np.sin, np.cos) if isinstance(phi, np.ndarray) else (math.sin, math.cos)
     imu = ((row[_F["head_fx"]], 0.0, row[_F["head_fz"]]),
            (0.0, row[_F["head_rate"]], 0.0),
-           (0.0, sin(half), 0.0, cos(half)))       # rotation φ about +y, head rel. seat
+           pitch_quaternion(row[_F["head_pitch"]]))       # φ about +y, head rel. seat
     joints = (COORDINATE_NAMES,
               (row[_F["slip"]], row[_F["theta1"]], row[_F["theta2"]]),
               (row[_F["slip_rate"]], row[_F["theta1_rate"]], row[_F["theta2_rate"]]),

@@ -38,7 +38,7 @@ import numpy as np
 from ..analysis.evaluation.unmeasured import MARK
 from ..errors import UserError
 from ..model import G
-from ..model.chain import to_body
+from ..model.chain import pitch_quaternion, to_body
 from . import checks as ck
 from . import conventions as cv
 from .record import FRAMES, common_span, rate_of, time_zero_entries
@@ -174,7 +174,7 @@ def segment(entries: list, topic: str, t: np.ndarray) -> dict:
     accs = {a: e for (k, a), e in own.items() if k == "acceleration"}
     f_fixed, f_body = specific_force(accs, theta, n)
     disp = {a: (e["grid"], e["relative_to"]) for (k, a), e in own.items() if k == "displacement"}
-    quat = np.stack([0 * theta, np.sin(theta / 2), 0 * theta, np.cos(theta / 2)], axis=-1)
+    quat = np.stack(np.broadcast_arrays(*pitch_quaternion(theta)), axis=-1)
     return {"theta": theta, "rate": w, "lin": f_body, "f_fixed": f_fixed, "quat": quat,
             "disp": disp, "accs": accs, "angle": angle, "alpha": alpha, "notes": notes,
             "measured": [f"linear_acceleration.{a}" for a in accs]}

@@ -50,6 +50,22 @@ def rotate(phi, x, z):
     return x * c + z * s, -x * s + z * c
 
 
+def pitch_quaternion(phi):
+    """(x, y, z, w) of the rotation φ about +y (the orientation a pitch angle gives an IMU
+    message): a scalar φ gives floats (math, for the node's per-sample path), an array of φ
+    arrays, the constant components staying 0.0."""
+    if isinstance(phi, np.ndarray):
+        return 0.0, np.sin(0.5 * phi), 0.0, np.cos(0.5 * phi)
+    return 0.0, math.sin(0.5 * phi), 0.0, math.cos(0.5 * phi)
+
+
+def pitch_of_quaternion(quat) -> np.ndarray:
+    """The pitch about y (rad) of quaternions (x, y, z, w) [n × 4] that rotate about y only:
+    the inverse of :func:`pitch_quaternion`."""
+    q = np.asarray(quat, float)
+    return 2.0 * np.arctan2(q[:, 1], q[:, 3])
+
+
 def to_body(phi, x, z):
     """Seat-frame vector expressed in a body frame pitched by φ: R(−φ)·(x, z); scalars or
     arrays alike."""

@@ -23,8 +23,8 @@ import numpy as np
 from . import chain as chain_module
 from .chain import FREE0, FREE1, FREE2, accelerations, chain, output_row, pack_chain, solve
 from .effects import (active_muscle, chin_chest, extensor_reflex, flexion_hysteresis,
-                      head_pitch, helmet_mass, neck_pitch, seat_coupling, slip_hardening,
-                      slip_joint, slip_quadratic_damping)
+                      head_pitch, helmet_mass, neck_pitch, pitch_joint, seat_coupling,
+                      slip_hardening, slip_joint, slip_quadratic_damping)
 from .effects.active_muscle import activation, law as muscle_law
 from .effects.chin_chest import law as chin_law
 from .effects.extensor_reflex import law as reflex_law
@@ -43,9 +43,9 @@ KNOWN = {m.EFFECT.name: m.EFFECT for m in (
     slip_joint, slip_hardening, slip_quadratic_damping, neck_pitch, head_pitch, active_muscle,
     seat_coupling, helmet_mass, chin_chest, flexion_hysteresis, extensor_reflex)}
 # the modules whose functions are compiled in: their sources key the on-disk cache
-COMPILED_MODULES = (chain_module, slip_joint, slip_hardening, slip_quadratic_damping,
-                    active_muscle, seat_coupling, chin_chest, flexion_hysteresis,
-                    extensor_reflex)
+COMPILED_MODULES = (pitch_joint, chain_module, slip_joint, slip_hardening,
+                    slip_quadratic_damping, active_muscle, seat_coupling, chin_chest,
+                    flexion_hysteresis, extensor_reflex)
 
 # Layout of the flat parameter vector after the chain's block (chain.MN .. chain.FREE2)
 (K1, C1, K2, C2, MUSCLE, T_DELAY, TAU, K_M, C_M) = range(15, 24)   # slip laws, muscle
@@ -198,8 +198,7 @@ def _dependency_stamp() -> str:
     only this file's time stamp, so a changed law or chain must invalidate it here."""
     import hashlib
     import inspect
-    from .effects import pitch_joint
-    text = "".join(inspect.getsource(m) for m in (pitch_joint, *COMPILED_MODULES))
+    text = "".join(inspect.getsource(m) for m in COMPILED_MODULES)
     return hashlib.sha256(text.encode()).hexdigest()
 
 

@@ -4,6 +4,7 @@ import numpy as np
 
 from atb_neck_ros.analysis.evaluation import record_frame
 from atb_neck_ros.analysis.identification.diagnosis import completeness_answer
+from atb_neck_ros.model.chain import pitch_of_quaternion
 from atb_neck_ros.model.segments import G
 
 
@@ -27,7 +28,7 @@ def test_curves_turn_the_head_frame_reading_back_into_the_sled_axes():
 def test_pitch_of_a_quaternion_about_y():
     psi = np.array([0.0, 0.3, -0.2, 1.5])
     q = np.column_stack([np.zeros(4), np.sin(psi / 2), np.zeros(4), np.cos(psi / 2)])
-    assert np.allclose(record_frame.head_pitch_of(q), psi)
+    assert np.allclose(pitch_of_quaternion(q), psi)
 
 
 def test_completeness_is_answered_apart_from_the_named_effect():
@@ -39,3 +40,12 @@ def test_completeness_is_answered_apart_from_the_named_effect():
     assert done is False and "head_fz 136× floor" in why and "head_fx" not in why
     v["completeness"]["consistent"] = True
     assert completeness_answer(v)[0] is True
+
+
+def test_pitch_quaternion_scalar_and_array_agree_and_invert():
+    from atb_neck_ros.model.chain import pitch_quaternion
+    psi = np.array([0.0, 0.3, -0.2, 1.5, -3.0])
+    arrays = np.stack(np.broadcast_arrays(*pitch_quaternion(psi)), axis=-1)
+    scalars = np.array([pitch_quaternion(float(p)) for p in psi])
+    assert np.array_equal(arrays, scalars) and np.allclose(np.linalg.norm(arrays, axis=1), 1)
+    assert np.allclose(pitch_of_quaternion(arrays), psi)

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...model.chain import rotate
+from ...model.chain import pitch_of_quaternion, rotate
 from ...model.segments import G
 from .iso18571 import iso18571
 from ...topics import HEAD_IMU
@@ -30,12 +30,6 @@ WINDOW = (0.050, 0.250)          # s from the record's first sample
 RATE = 1e4                       # Hz, ISO/TS 18571's sampling
 CHANNELS = {"head_ax_sled": "G", "head_az_sled": "G", "head_alpha": "rad/s²",
             "head_rotation": "deg"}
-
-
-def head_pitch_of(quat) -> np.ndarray:
-    """Pitch about y (rad) of quaternions (x, y, z, w) that rotate about y only."""
-    q = np.asarray(quat, float)
-    return 2.0 * np.arctan2(q[:, 1], q[:, 3])
 
 
 def has_orientation(series) -> bool:
@@ -57,7 +51,7 @@ def measured_curves(series) -> dict:
     """The four curves of a measured head IMU series that carries its orientation: its
     specific force, its pitch from the quaternion, its pitch rate (:func:`curves`)."""
     v = series.values
-    return curves(series.t, v["lin"][:, 0], v["lin"][:, 2], head_pitch_of(v["quat"]),
+    return curves(series.t, v["lin"][:, 0], v["lin"][:, 2], pitch_of_quaternion(v["quat"]),
                   v["ang"][:, 1])
 
 

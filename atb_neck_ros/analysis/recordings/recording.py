@@ -31,7 +31,7 @@ from . import stamp_gaps as gapsmod
 from ..evaluation.compare import WINDOW, compare
 from ..evaluation.channels import channels
 from ..evaluation.filters import DEFAULT_CFC
-from ..evaluation.record_frame import head_pitch_of
+from ...model.chain import pitch_of_quaternion
 from ..evaluation.running_error import residual_noise
 from ..evaluation.runs import Run, injury_of
 from ...topics import HEAD_IMU, SEAT_IMU
@@ -191,7 +191,7 @@ def _result(head: bagio.Series, sl: slice, others: dict, t_on) -> Result:
     lin, ang, quat = (head.values[k][sl] for k in ("lin", "ang", "quat"))
     data[:, FIELD["head_fx"]], data[:, FIELD["head_fz"]] = lin[:, 0], lin[:, 2]
     data[:, FIELD["head_rate"]] = ang[:, 1]
-    data[:, FIELD["head_pitch"]] = head_pitch_of(quat)
+    data[:, FIELD["head_pitch"]] = pitch_of_quaternion(quat)
     if JOINTS in others:
         s, idx = others[JOINTS]
         for part, names in (("position", ("slip", "theta1", "theta2")),
