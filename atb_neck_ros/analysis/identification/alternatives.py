@@ -95,12 +95,14 @@ def measurement_alternatives(problem, spec) -> list:
 def lowpass(x, fc_hz, variant, fs_hz):
     """``x`` through a digital Butterworth low-pass (bilinear, `scipy.signal.butter`) of
     ``variant`` = (kind, order): causal, started in its steady state for the first sample (a
-    filter that has long seen it), or phaseless (`filtfilt`, the order applied both ways)."""
+    filter that has long seen it), or phaseless (`filtfilt`, the order applied both ways).
+    ``x`` may hold many signals, one a row: each is filtered alone (along the last axis)."""
     kind, order = variant
     b, a = butter(order, min(fc_hz / (fs_hz / 2), 0.99))
     if kind == "phaseless":
-        return filtfilt(b, a, x)
-    return lfilter(b, a, x, zi=lfilter_zi(b, a) * x[0])[0]
+        return filtfilt(b, a, x, axis=-1)
+    x = np.asarray(x)
+    return lfilter(b, a, x, axis=-1, zi=lfilter_zi(b, a) * x[..., :1])[0]
 
 
 def daq_filters(chans, start, t, tu) -> list:
@@ -111,11 +113,13 @@ def daq_filters(chans, start, t, tu) -> list:
     hi = 0.45 * fs
     if hi <= DAQ_HZ:
         return []
-    on_grid = [(tm, meas, sigma, np.interp(tu, t, x[start:])) for _, tm, meas, sigma, x in chans]
+    on_grid = [(tm, meas, sigma) for _, tm, meas, sigma, _ in chans]
+    rows = np.vstack([np.interp(tu, t, x[start:]) for *_, x in chans])   # filtered at once
 
     def rss(fc, variant):
-        return float(sum(np.sum(((np.interp(tm, tu, lowpass(x, fc, variant, fs)) - meas)
-                                 / sigma) ** 2) for tm, meas, sigma, x in on_grid))
+        y = lowpass(rows, fc, variant, fs)
+        return float(sum(np.sum(((np.interp(tm, tu, yk) - meas) / sigma) ** 2)
+                         for (tm, meas, sigma), yk in zip(on_grid, y)))
     grid = np.geomspace(DAQ_HZ, hi, 1 + int(np.ceil(np.log(hi / DAQ_HZ) / np.log(1.10))))
     best = None
     for variant in DAQ_VARIANTS:
