@@ -23,11 +23,9 @@ from pathlib import Path
 
 import pytest
 
-from .. import topics
 from .harness import Collector, Domain, Procs, pick_domain
 
 NODE_READY_TOPIC = "/predicted/head/imu"
-NODE_READERS = (topics.HEAD_POSITION, topics.CHEST_POSITION)   # figure.MEASURED_TOPICS
 
 
 @pytest.fixture(scope="session")
@@ -83,13 +81,15 @@ def head_neck_node(ros_node, ros_procs, tmp_path):
         p = ros_procs.start(*args, *ros_args, log=log)
         p.log = log
         started.append(p)
+        from ..model.figure import MEASURED_TOPICS       # here: loading the plugin stays cheap
         probe = Collector(ros_node, {})
         alive = sum(q.poll() is None for q in started)
         # ready = its output on the graph and its position readers too: discovery reports a
         # node's endpoints in no set order, and play_bag plays only topics someone reads
         up = probe.spin_until(lambda: p.poll() is not None or (
             ros_node.count_publishers(NODE_READY_TOPIC) >= alive and
-            all(ros_node.count_subscribers(t) >= alive for t in NODE_READERS)), ready_timeout)
+            all(ros_node.count_subscribers(t) >= alive for t in MEASURED_TOPICS.values())),
+            ready_timeout)
         if p.poll() is not None or not up:
             pytest.fail(f"head_neck_node did not come up (exit code {p.poll()}): "
                         f"{log.read_text().strip()[-500:]}", pytrace=False)

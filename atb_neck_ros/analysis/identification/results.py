@@ -6,7 +6,7 @@ objects the next step goes on from as attributes, never as keys, so nothing inte
 a JSON document: ``fits`` ({"baseline": Fit, effect: Fit}, each fitted jointly with what the
 config refits), ``problem`` (the fitting problem: the record on the fit's grid, its noise)
 and ``chain_spec`` (the spec at the end of the greedy chain, which the residual signature
-describes)."""
+describes). A dict subclass pickles with its attributes (a pool worker's answer) as it is."""
 
 from __future__ import annotations
 
@@ -17,9 +17,6 @@ class Diagnosis(dict):
     def __init__(self, doc: dict, *, fits: dict, problem, chain_spec):
         super().__init__(doc)
         self.fits, self.problem, self.chain_spec = fits, problem, chain_spec
-
-    def __reduce__(self):           # pickles (a pool worker's result) with its attributes
-        return (_rebuild, (dict(self), self.fits, self.problem, self.chain_spec))
 
     def to_json(self) -> dict:
         """The document as JSON holds it (``atb_neck_ros.jsondoc``)."""
@@ -41,10 +38,6 @@ class Diagnosis(dict):
                      "config's residual energy the fit removes; residual: RMS in units of the "
                      "noise floor")
         return "\n".join(lines)
-
-
-def _rebuild(doc, fits, problem, chain_spec) -> Diagnosis:
-    return Diagnosis(doc, fits=fits, problem=problem, chain_spec=chain_spec)
 
 
 def diagnose_doc(r, d: Diagnosis) -> dict:
