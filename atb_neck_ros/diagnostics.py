@@ -85,8 +85,9 @@ def status(*, state, last_event, counts: Counts, step_times_s, errors, previous_
            drive_conflict=None) -> tuple:
     """(level, message, key/values) of one ``/diagnostics`` status.
 
-    ``errors``: the running error (analysis.evaluation.running_error.RunningError); ``previous_pass``:
-    (head-z RMS m/s², samples, effects, combined error / noise) of the last complete pass;
+    ``errors``: the running error (analysis.evaluation.running_error.RunningError);
+    ``previous_pass``: (head-z RMS m/s², samples, effects, combined error / noise) of the last
+    complete pass;
     ``noise``: its noise key/values (running_error.noise_values); ``brinkley_beta``: (level,
     β max) pairs; ``step_times_s``: recent model step times."""
     rms = errors.rms()

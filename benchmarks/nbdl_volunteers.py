@@ -4,9 +4,9 @@ volunteer, the typical volunteer, and leave-one-subject-out, timed as a user wai
     .venv/bin/python benchmarks/nbdl_volunteers.py [--write-typical config/nbdl_typical.yaml]
 
 Prints, per volunteer and as medians, ISO/TS 18571 ratings (50–250 ms of the record) on the
-four channels the records measure (analysis/evaluation/record_frame.py): the thesis's model (iii) driven
-by the rotating T1, the shipped typical model, each volunteer's own fit, and the typical model
-of the other six (one parameter set fitted to the six together) against the reference a model
+four channels the records measure (analysis/evaluation/record_frame.py): the thesis's model (iii)
+driven by the rotating T1, the shipped typical model, each volunteer's own fit, and the typical
+model of the other six (one parameter set fitted to the six together) against the reference a model
 must beat: the mean response of the other six.
 
 The fit: bounded least squares (scipy) of the slip joint, both pitch joints (S1, V1, the stop
@@ -14,9 +14,9 @@ S2 beyond S5 and its unloading factor S4, the neutral angle θ0), the frontal-fl
 (chin_chest, flexion_hysteresis, extensor_reflex), the neck length (a factor on the C7–T1 →
 OC and → neck CG vectors) and the head CG (= the head IMU point, which the records cannot
 tell apart), on the four record-frame curves each divided by its measured peak; a
-volunteer's own fit first without the flexion additions, then with all from there. The record-frame curves are what
-these records measure; the package's own fit (atb-neck fit) whitens sensor-frame channels by a
-noise floor that a model this far from the data never reaches.
+volunteer's own fit first without the flexion additions, then with all from there. The record-frame
+curves are what these records measure; the package's own fit (atb-neck fit) whitens sensor-frame
+channels by a noise floor that a model this far from the data never reaches.
 """
 
 from __future__ import annotations
@@ -198,8 +198,8 @@ LABELS = {"head_ax_sled": "head x acceleration, sled axes [G]",
 
 
 def corridors_of(recs) -> dict | None:
-    """The seven's ARCGen corridors per channel (analysis/cohort/corridors.py), or None (with a note)
-    when the optional arcgen-python is not installed."""
+    """The seven's ARCGen corridors per channel (analysis/cohort/corridors.py), or None (with a
+    note) when the optional arcgen-python is not installed."""
     from concurrent.futures import ProcessPoolExecutor
 
     from atb_neck_ros import cache

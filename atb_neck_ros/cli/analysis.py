@@ -125,7 +125,8 @@ def cmd_compare(a) -> int:
 
 
 def _print_record_frame(rf) -> None:
-    """The record-frame block of compare (analysis.evaluation.record_frame), when the record has one."""
+    """The record-frame block of compare (analysis.evaluation.record_frame), when the record
+    has one."""
     if rf is None:
         return
     lo, hi = rf["window_ms"]

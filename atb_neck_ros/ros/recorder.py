@@ -174,8 +174,8 @@ def _drive_topic(data, logs):
 
 
 def stop_report(stamps, logs, last_diagnostics, predicted=tuple(PREDICTED_TOPICS)) -> dict:
-    """{topic: Gaps} of what was recorded (analysis.recordings.stamp_gaps.of_recording), the drive topic
-    from the last recorded /diagnostics."""
+    """{topic: Gaps} of what was recorded (analysis.recordings.stamp_gaps.of_recording), the drive
+    topic from the last recorded /diagnostics."""
     drive, node_up = _drive_topic(last_diagnostics, logs)
     return gapsmod.of_recording(stamps, logs, drive, node_up, predicted)
 

@@ -14,8 +14,8 @@ discovery unless the user set a range, each in its own process group with a pare
 signal; they are always stopped (SIGINT, then SIGKILL after a timeout) — also on Ctrl-C, on
 SIGTERM, when one child dies, and (by the kernel) when replay itself is killed.
 
-The figures read from the recording are ``analysis.recordings.replay_summary``; the text a person reads
-is ``cli.format``.
+The figures read from the recording are ``analysis.recordings.replay_summary``; the text a person
+reads is ``cli.format``.
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
-"""The completeness test of the diagnosis (`analysis.identification.completeness`) against its own promise:
-a correct model is called incomplete in at most ALPHA of records, whatever the drive sensor's
-noise. Records from the independent held-out generator (`heldout.py`), the config being the
-truth itself (so the residual is noise only), with a drive σ 1× and 2× the head's — the case
-where a fixed bound from the quiet segment had rejected a correct pitch-joint model (its
+"""The completeness test of the diagnosis (`analysis.identification.completeness`) against its own
+promise: a correct model is called incomplete in at most ALPHA of records, whatever the drive
+sensor's noise. Records from the independent held-out generator (`heldout.py`), the config being
+the truth itself (so the residual is noise only), with a drive σ 1× and 2× the head's — the
+case where a fixed bound from the quiet segment had rejected a correct pitch-joint model (its
 head-z residual wanders with the drive noise through the slip mode, and a correct muscle
 model's head-z variance is 1.3× the quiet one during the impact)."""
 

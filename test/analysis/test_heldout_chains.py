@@ -16,8 +16,8 @@ binomial rate honest σ give. Over every diagnosis made here, ``none`` is never 
 residual fails completeness.
 
 `--heldout-grid quick` (pytest's option, the default) runs one record per family, each its own
-seed (11–17); `full` the whole factorial at drive/head σ ½, 1 and 2, twice, each record its own seed
-(101, 102, …). Seeds were chosen before the runs, not after. Only the assertions read the
+seed (11–17); `full` the whole factorial at drive/head σ ½, 1 and 2, twice, each record its own
+seed (101, 102, …). Seeds were chosen before the runs, not after. Only the assertions read the
 truths.
 """
 

@@ -1,5 +1,6 @@
-"""Verdicts on bags we did not make: an independent implementation of docs/design.md §4 (heldout.py),
-noise on every sensor with the drive's σ varied independently of the head's (0 to 2×).
+"""Verdicts on bags we did not make: an independent implementation of docs/design.md §4
+(heldout.py), noise on every sensor with the drive's σ varied independently of the head's (0 to
+2×).
 
 - each hidden library effect -> that effect, ``high``, its fitted values near the truth;
 - no hidden effect -> ``none``;
@@ -149,7 +150,8 @@ def test_fitted_values_within_2_sigma_as_often_as_a_correct_fit_should(bags):
 # σ honesty with a noisy drive: independent realisations (one record per seed: the records of
 # one seed share their drive-noise draw, so they are one event, not several). The muscle's
 # delay/time-constant valley bends at this noise: its σ come from the profile likelihood
-# (`analysis.identification.profile_likelihood`; with the linearised sandwich alone one record sat at τ −7.6σ).
+# (`analysis.identification.profile_likelihood`; with the linearised sandwich alone one record sat
+# at τ −7.6σ).
 NOISY_SEEDS = range(3, 11)
 
 

@@ -1,4 +1,5 @@
-"""Scores in the record's own frames (analysis/evaluation/record_frame.py), against hand-made records."""
+"""Scores in the record's own frames (analysis/evaluation/record_frame.py), against hand-made
+records."""
 
 import numpy as np
 

@@ -1,5 +1,5 @@
-"""The verdict's two questions answered apart (`analysis/identification/verdict.py`): which effect is next and
-how sure (`missing_effect`, `confidence`), and is anything left (`complete`).
+"""The verdict's two questions answered apart (`analysis/identification/verdict.py`): which effect
+is next and how sure (`missing_effect`, `confidence`), and is anything left (`complete`).
 
 - The misfit scale of a likelihood ratio against its analytic value for autocorrelated noise.
 - A record whose named effect is clear but whose residual is not the noise (a held-out neck

@@ -1,8 +1,8 @@
 """A population model of the neck from many subjects' fits (thesis §7.2: "average spring and
 damping characteristics ... for typical air crew personnel").
 
-The two-stage model. Stage 1 (the fits, ``analysis/identification/fitting.py``) gives each subject i an
-estimate y_i of its parameters with covariance C_i. Stage 2:
+The two-stage model. Stage 1 (the fits, ``analysis/identification/fitting.py``) gives each subject
+i an estimate y_i of its parameters with covariance C_i. Stage 2:
 
     y_i = θ_i + e_i,   e_i ~ N(0, C_i)          (estimation error, known from stage 1)
     θ_i = X_i b + η_i, η_i ~ N(0, Ω)            (the population: mean, covariates, spread)

@@ -15,10 +15,10 @@ import numpy as np
 
 from ...errors import UserError
 from ...model import G
-from ...model.segments import IN
 from ...model.chain import mask_target_z
-from .unmeasured import gaps, not_scored
+from ...model.segments import IN
 from ...topics import HEAD_IMU, HEAD_POSITION
+from .unmeasured import gaps, not_scored
 
 UNITS = {"head_fx": "m/s²", "head_fz": "m/s²", "head_rate": "rad/s", "head_disp": "m"}
 OUT_OF_SCOPE = {"head_fy": "lateral (out-of-plane) head acceleration: the planar sagittal "

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
+from ...topics import HEAD_IMU
+from . import record_frame
 from .channels import OUT_OF_SCOPE, channels, noise_sigma
 from .filters import DEFAULT_CFC
 from .metrics import channel_metrics, failure_windows
-from . import record_frame
 from .runs import field_criteria
-from ...topics import HEAD_IMU
 
 WINDOW = (0.0, 0.30)     # s from the time reference, the span scored
 

@@ -23,8 +23,8 @@ import numpy as np
 
 from ...model.chain import pitch_of_quaternion, rotate
 from ...model.segments import G
-from .iso18571 import iso18571
 from ...topics import HEAD_IMU
+from .iso18571 import iso18571
 
 WINDOW = (0.050, 0.250)          # s from the record's first sample
 RATE = 1e4                       # Hz, ISO/TS 18571's sampling

@@ -3,9 +3,9 @@
 Pairs predicted and measured samples by stamp (either may arrive first); accumulates, after
 onset, the RMS error per channel, the peak error, and the peak values and their times (for the
 peak-time error). Before onset it keeps the residuals of the quiet segment: their noise is the
-floor each channel's error is judged against (docs/design.md §7.2: the residual's noise, which carries
-the drive sensor's noise through the model), so the error can be shown in units of its floor,
-per channel and combined — the quantity the fits minimise. No rclpy.
+floor each channel's error is judged against (docs/design.md §7.2: the residual's noise, which
+carries the drive sensor's noise through the model), so the error can be shown in units of its
+floor, per channel and combined — the quantity the fits minimise. No rclpy.
 """
 
 import math
@@ -95,8 +95,8 @@ class RunningError:
 
     def noise_floor(self):
         """Per channel, the noise σ of the residual in the quiet segment before onset (the
-        estimator of :func:`~atb_neck_ros.analysis.evaluation.channels.noise_sigma`, ending 20 ms before
-        the first scored sample), or None where it is unknown: no quiet segment yet (a pass
+        estimator of :func:`~atb_neck_ros.analysis.evaluation.channels.noise_sigma`, ending 20 ms
+        before the first scored sample), or None where it is unknown: no quiet segment yet (a pass
         that began after onset) or a channel never measured. Fixed once scoring starts."""
         if self._floor is None and self._t_active is not None:
             if len(self._quiet) < 20:

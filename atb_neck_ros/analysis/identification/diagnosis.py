@@ -40,6 +40,7 @@ import numpy as np
 from ...errors import UserError
 from ...model.effects import REGISTRY
 from .. import pool
+from ..evaluation.unmeasured import not_judged, sentence
 from .alternatives import measurement_alternatives
 from .completeness import (consistent, drive_noise_responses, residual_stats, store_stats,
                            structured_channels)
@@ -48,7 +49,6 @@ from .fitting import (Fit, bic, fit, jacobian, make_problem, mark_undetermined, 
 from .profile_likelihood import profile_sigma
 from .results import Diagnosis
 from .signature import residual_signature
-from ..evaluation.unmeasured import not_judged, sentence
 from .verdict import (CHANNEL_WORDS, SEPARATED, SIGNIFICANT, adjusted_dbic, completeness_answer,
                       decide, lr_scale, unexplained, verdict_words)
 

@@ -22,9 +22,9 @@ import numpy as np
 from ...errors import UserError
 from ...model.effects import REGISTRY
 from ..evaluation.channels import channels
+from ..evaluation.runs import run as run_config
 from .diagnosis import SIGNIFICANT, diagnose
 from .fitting import WINDOW, bic
-from ..evaluation.runs import run as run_config
 
 BEAM = 2                 # first steps tried when the best one leaves the record incomplete
 

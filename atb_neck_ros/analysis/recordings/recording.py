@@ -7,8 +7,8 @@ that goes back (the bag looped) or jumps by more than ``max_gap`` (the node rese
 equilibrium on both), or a live parameter change (the node rebuilds its model from the next
 drive sample and says so on ``/diagnostics``: ``model_changes``, ``model_since_stamp_ns``,
 ``model_change``, with ``effects`` naming the effects in force and ``onset_stamp_s`` the
-onset its model found). Each pass becomes a :class:`~atb_neck_ros.analysis.evaluation.runs.Run` whose
-model result *is* the recorded prediction, so ``compare`` and the report score it with the
+onset its model found). Each pass becomes a :class:`~atb_neck_ros.analysis.evaluation.runs.Run`
+whose model result *is* the recorded prediction, so ``compare`` and the report score it with the
 same code (channels, window, CFC filter, noise floor) as a run re-simulated from a config.
 
 The torso displacement is not on any predicted topic, so the mask-displacement channel
@@ -344,9 +344,10 @@ def passes(bag: bagio.Bag, window=WINDOW, tolerance: str | None = None,
 
 
 def recording_gaps(bag: bagio.Bag) -> dict:
-    """{topic: Gaps} of a recording read in recorded order (analysis.recordings.stamp_gaps.of_recording): the
-    drive topic and when the node was up from its /diagnostics; the predicted topics checked
-    are those recorded (or all, if the node ran and none was)."""
+    """{topic: Gaps} of a recording read in recorded order
+    (analysis.recordings.stamp_gaps.of_recording): the drive topic and when the node was up from
+    its /diagnostics; the predicted topics checked are those recorded (or all, if the node ran and
+    none was)."""
     from ...messages import PREDICTED_TOPICS
     stats = statuses(bag)
     stamps = {n: _ns(s.t) for n, s in bag.series.items() if len(s.t) == len(s.log_ns)
@@ -365,8 +366,8 @@ def read_passes(path, tolerance: str | None = None, measured: bool = True) -> li
 
 def over_noise(run, window=WINDOW) -> dict:
     """Per channel, the RMS of the unfiltered residual over the scored window in units of the
-    residual's own noise floor before onset (docs/design.md §7.2; what the node shows live and the fits
-    minimise). 1 is a model as good as the noise allows. A pass without 20 quiet samples
+    residual's own noise floor before onset (docs/design.md §7.2; what the node shows live and the
+    fits minimise). 1 is a model as good as the noise allows. A pass without 20 quiet samples
     before onset (it began later) has no floor, so no figure."""
     out = {}
     t_end = min(run.t_ref, run.result.t_on if run.result.t_on is not None else run.t_ref)

@@ -2,8 +2,8 @@
 
 Read from what the node *published* (the recording's ``/predicted/*`` topics) and the measured
 topics recorded beside them, not re-simulated, through the same functions as ``compare`` and
-``report`` of a recording (``analysis.recordings.recording``: the pass, its channels, its injury figures
-with the replay's tolerance set). Times are from impact when the bag says when it was, else
+``report`` of a recording (``analysis.recordings.recording``: the pass, its channels, its injury
+figures with the replay's tolerance set). Times are from impact when the bag says when it was, else
 from the onset the node reported.
 """
 

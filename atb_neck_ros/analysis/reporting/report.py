@@ -9,13 +9,13 @@ import numpy as np
 
 from ...model import G
 from ..evaluation.channels import channels, display
-from .figure_html import png_img
 from ..evaluation.compare import compare
-from ..identification.diagnosis import diagnose, verdict_words
-from .wording import explained_words
 from ..evaluation.filters import DEFAULT_CFC, cfc_filter
+from ..identification.diagnosis import diagnose, verdict_words
+from .figure_html import png_img
 from .report_motion import side_view_html
 from .report_record_frame import record_frame_html
+from .wording import explained_words
 
 CSS = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 8px;"
        "color:#222}table{border-collapse:collapse;max-width:100%}td,th{border:1px solid #ccc;"
@@ -263,8 +263,8 @@ def _table(cmp_):
 
 
 def field_criteria_html(s: dict) -> str:
-    """Brinkley DR/β and the injury risks of a summary (analysis.evaluation.runs.field_criteria), with
-    the sources and what is unverified (injury/tolerances.yaml)."""
+    """Brinkley DR/β and the injury risks of a summary (analysis.evaluation.runs.field_criteria),
+    with the sources and what is unverified (injury/tolerances.yaml)."""
     parts = []
     b = s.get("brinkley")
     if b is not None:
@@ -354,7 +354,8 @@ def write_report(r, out, ladder: bool = False, progress=None, facts=None,
 
 def _ladder_html(r, first, progress) -> list:
     """The report's ladder section: the steps' errors over the floor, the chains tried and
-    each step's config (analysis/identification/ladder.py), from the diagnosis already made (``first``)."""
+    each step's config (analysis/identification/ladder.py), from the diagnosis already made
+    (``first``)."""
     from ..identification.ladder import ladder as run_ladder, step_lines
     parts = []
     steps = run_ladder(r, progress=progress, first=first)

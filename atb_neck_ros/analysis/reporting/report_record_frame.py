@@ -1,5 +1,5 @@
-"""The report's section on a record's own frames (analysis/evaluation/record_frame.py): the ratings of
-the four channels a record of a person measures and their curves, measured and model; with a
+"""The report's section on a record's own frames (analysis/evaluation/record_frame.py): the ratings
+of the four channels a record of a person measures and their curves, measured and model; with a
 group's response corridors (analysis/cohort/corridors.py, ``report --corridors``) the band behind
 them and how much of each curve lies inside it."""
 
@@ -44,7 +44,8 @@ def inside_fractions(t, meas, pred, corridors) -> dict:
 
 
 def record_frame_html(r, rf, corridors=None, facts=None) -> str:
-    """The record's own frames (analysis/evaluation/record_frame.py): the ratings and the four curves;
+    """The record's own frames (analysis/evaluation/record_frame.py): the ratings and the four
+    curves;
     ``corridors`` {channel: Corridor} of a group of records: drawn, and the share of each
     curve inside them (also in ``facts["corridor_inside"]``, when given)."""
     lo, hi = rf["window_ms"]
